@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use crate::error::{length, Result, SlungError};
 use crate::math::{quat_from_euler, rotation_from_quat};
 use crate::params::PlantParams;
-use crate::rotors::Rotors;
+use crate::rotors::{Rotors, Wrench};
 
 pub const POS: usize = 0;
 pub const VEL: usize = 3;
@@ -79,6 +79,41 @@ impl CableKinematics {
     }
 }
 
+/// The rotor wrench at the latest actuator state it was asked for. Within an RK4 step
+/// under a held input the actuators take the same values at the two midpoint stages (and
+/// keep them while their rates are zero), so the trigonometry is done once for both. The
+/// key is compared bit for bit, so the result is exactly `Rotors::wrench`.
+#[derive(Debug, Clone)]
+pub struct WrenchMemo {
+    key: Vec<u64>,
+    wrench: Option<Wrench>,
+}
+
+impl WrenchMemo {
+    pub fn new(n_actuators: usize) -> Self {
+        WrenchMemo {
+            key: vec![0; n_actuators],
+            wrench: None,
+        }
+    }
+
+    #[inline]
+    pub fn get(&mut self, rotors: &Rotors, act: &[f64]) -> Wrench {
+        let key = &mut self.key[..act.len()];
+        if let Some(w) = self.wrench {
+            if key.iter().zip(act).all(|(k, a)| *k == a.to_bits()) {
+                return w;
+            }
+        }
+        let w = rotors.wrench(act);
+        for (k, a) in key.iter_mut().zip(act) {
+            *k = a.to_bits();
+        }
+        self.wrench = Some(w);
+        w
+    }
+}
+
 /// The multirotor with its slung payload.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -86,7 +121,8 @@ pub struct Plant {
     pub rotors: Rotors,
     inertia: Vector3<f64>,
     /// Lower and upper bound of each actuator state (tilt fixed at 0 without tilting rotors).
-    bounds: Vec<(f64, f64)>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
     /// Largest |rate| of each actuator.
     rate_max: Vec<f64>,
 }
@@ -106,14 +142,17 @@ impl Plant {
         } else {
             0.0
         };
-        let mut bounds = vec![(-tilt, tilt); 2 * n];
-        bounds.extend(std::iter::repeat_n((lim.omega_min, lim.omega_max), n));
+        let mut lower = vec![-tilt; 2 * n];
+        lower.extend(std::iter::repeat_n(lim.omega_min, n));
+        let mut upper = vec![tilt; 2 * n];
+        upper.extend(std::iter::repeat_n(lim.omega_max, n));
         let mut rate_max = vec![tilt_rate; 2 * n];
         rate_max.extend(std::iter::repeat_n(lim.omega_rate_max, n));
         Ok(Plant {
             rotors: Rotors::new(&params.vehicle),
             inertia: Vector3::from(params.vehicle.inertia),
-            bounds,
+            lower,
+            upper,
             rate_max,
             params,
         })
@@ -138,7 +177,7 @@ impl Plant {
     }
 
     pub fn actuator_bounds(&self, j: usize) -> (f64, f64) {
-        self.bounds[j]
+        (self.lower[j], self.upper[j])
     }
 
     pub fn actuator_rate_max(&self, j: usize) -> f64 {
@@ -204,7 +243,7 @@ impl Plant {
             ));
         }
         for j in 0..self.n_actuators() {
-            let (lo, hi) = self.bounds[j];
+            let (lo, hi) = self.actuator_bounds(j);
             let v = x[ACT + j];
             if v < lo - 1e-12 || v > hi + 1e-12 {
                 return Err(SlungError::invalid(
@@ -220,6 +259,19 @@ impl Plant {
     /// The dynamics at state `x` under a disturbance: everything but the actuator rates,
     /// which do not enter the mechanics (the wrench is a function of the state).
     pub fn rates(&self, x: &[f64], dist: &Disturbance) -> Rates {
+        self.rates_with_wrench(x, self.rotors.wrench(&x[ACT..]), dist)
+    }
+
+    /// As `rates`, taking the rotor wrench from `memo` when the actuators are unchanged.
+    #[inline]
+    pub fn rates_memo(&self, x: &[f64], dist: &Disturbance, memo: &mut WrenchMemo) -> Rates {
+        let wrench = memo.get(&self.rotors, &x[ACT..ACT + self.n_actuators()]);
+        self.rates_with_wrench(x, wrench, dist)
+    }
+
+    /// As `rates`, with the rotor wrench at `x` already known.
+    #[inline]
+    fn rates_with_wrench(&self, x: &[f64], wrench: Wrench, dist: &Disturbance) -> Rates {
         let vehicle = &self.params.vehicle;
         let payload = &self.params.payload;
         let g = self.params.gravity;
@@ -227,7 +279,10 @@ impl Plant {
         let total = big_m + m;
 
         let rotation = rotation_from_quat(&x[QUAT..QUAT + 4]);
-        let (force_body, torque_body) = self.rotors.wrench(&x[ACT..]);
+        let Wrench {
+            force: force_body,
+            torque: torque_body,
+        } = wrench;
         let velocity = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
         let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
         let theta_dot = [x[SWING_RATE], x[SWING_RATE + 1]];
@@ -279,18 +334,15 @@ impl Plant {
     /// Rate of actuator j under the command `u`, stopped at its state limits.
     #[inline]
     pub fn actuator_rate(&self, j: usize, value: f64, u: f64) -> f64 {
-        let (lo, hi) = self.bounds[j];
-        if (value >= hi && u > 0.0) || (value <= lo && u < 0.0) {
-            0.0
-        } else {
-            u
-        }
+        gated_rate(value, u, self.lower[j], self.upper[j])
     }
 
     /// Writes the plant-state derivative into `dx[..n_states]` from precomputed `rates`.
     pub fn derivative_from_rates(&self, x: &[f64], rates: &Rates, u: &[f64], dx: &mut [f64]) {
-        let dx = &mut dx[..self.n_states()];
-        let x = &x[..dx.len()];
+        let n_act = self.n_actuators();
+        // Fixed-length views, so that the constant indices below need no bounds checks.
+        let (dx, dx_act) = dx[..ACT + n_act].split_at_mut(ACT);
+        let (x, x_act) = x[..ACT + n_act].split_at(ACT);
         for k in 0..3 {
             dx[POS + k] = x[VEL + k];
             dx[VEL + k] = rates.accel[k];
@@ -307,14 +359,10 @@ impl Plant {
         dx[SWING + 1] = x[SWING_RATE + 1];
         dx[SWING_RATE] = rates.swing_accel[0];
         dx[SWING_RATE + 1] = rates.swing_accel[1];
-        for (((d, &a), &u), &(lo, hi)) in
-            dx[ACT..].iter_mut().zip(&x[ACT..]).zip(u).zip(&self.bounds)
-        {
-            *d = if (a >= hi && u > 0.0) || (a <= lo && u < 0.0) {
-                0.0
-            } else {
-                u
-            };
+        let u = &u[..n_act];
+        let (lower, upper) = (&self.lower[..n_act], &self.upper[..n_act]);
+        for j in 0..n_act {
+            dx_act[j] = gated_rate(x_act[j], u[j], lower[j], upper[j]);
         }
     }
 
@@ -331,9 +379,19 @@ impl Plant {
         for q in &mut x[QUAT..QUAT + 4] {
             *q /= q_norm;
         }
-        for j in 0..self.n_actuators() {
-            let (lo, hi) = self.bounds[j];
-            x[ACT + j] = x[ACT + j].clamp(lo, hi);
+        let n_act = self.n_actuators();
+        let act = &mut x[ACT..ACT + n_act];
+        let (lower, upper) = (&self.lower[..n_act], &self.upper[..n_act]);
+        for j in 0..n_act {
+            // As `clamp` (a NaN stays NaN for the run-time check), without its assert.
+            let v = act[j];
+            act[j] = if v < lower[j] {
+                lower[j]
+            } else if v > upper[j] {
+                upper[j]
+            } else {
+                v
+            };
         }
     }
 
@@ -370,10 +428,20 @@ impl Plant {
     /// Power delivered by the rotor wrench: (R F_b) . v + tau_b . w [W].
     pub fn rotor_power(&self, x: &[f64]) -> f64 {
         let rotation = rotation_from_quat(&x[QUAT..QUAT + 4]);
-        let (force, torque) = self.rotors.wrench(&x[ACT..]);
+        let Wrench { force, torque } = self.rotors.wrench(&x[ACT..]);
         let v = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
         let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
         (rotation * force).dot(&v) + torque.dot(&omega)
+    }
+}
+
+/// The rate `u` of an actuator at `value`, zero where it would push past a state limit.
+#[inline]
+fn gated_rate(value: f64, u: f64, lower: f64, upper: f64) -> f64 {
+    if (value >= upper && u > 0.0) || (value <= lower && u < 0.0) {
+        0.0
+    } else {
+        u
     }
 }
 
@@ -406,5 +474,31 @@ pub fn state_name(i: usize, n: usize) -> String {
         format!("{kind}[{}]", j % n)
     } else {
         format!("controller_state[{}]", i - ACT - 3 * n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrench_memo_returns_the_wrench_of_the_actuators_it_is_given() {
+        let plant = Plant::new(PlantParams::default()).unwrap();
+        let n = plant.n_actuators();
+        let mut act: Vec<f64> = (0..n).map(|j| 0.01 * j as f64 + 0.02).collect();
+        for w in &mut act[2 * plant.n_rotors()..] {
+            *w = 3000.0 + *w * 1e4;
+        }
+        let mut memo = WrenchMemo::new(n);
+        for j in 0..n {
+            assert_eq!(memo.get(&plant.rotors, &act), plant.rotors.wrench(&act));
+            assert_eq!(memo.get(&plant.rotors, &act), plant.rotors.wrench(&act));
+            // A small change of one actuator is seen.
+            let before = memo.get(&plant.rotors, &act);
+            act[j] *= 1.0 + 1e-9;
+            let fresh = plant.rotors.wrench(&act);
+            assert_ne!(fresh, before, "actuator {j}");
+            assert_eq!(memo.get(&plant.rotors, &act), fresh);
+        }
     }
 }

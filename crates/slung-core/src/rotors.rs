@@ -9,6 +9,24 @@ use crate::params::VehicleParams;
 /// state a = (alpha_1..n, beta_1..n, omega_1..n), stored one column per actuator.
 pub type WrenchJacobian = Vec<[f64; 6]>;
 
+/// The body wrench of the rotors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Wrench {
+    /// Force F_b in the body frame [N].
+    pub force: Vector3<f64>,
+    /// Torque tau_b in the body frame [N m].
+    pub torque: Vector3<f64>,
+}
+
+/// What the wrench needs of rotor i, kept together for the hot loop.
+#[derive(Debug, Clone, Copy)]
+struct RotorGeometry {
+    cos_azimuth: f64,
+    sin_azimuth: f64,
+    /// sigma_i k_c.
+    spin_k_c: f64,
+}
+
 /// The rotor set of an n-rotor vehicle with tilting rotors.
 #[derive(Debug, Clone)]
 pub struct Rotors {
@@ -22,6 +40,7 @@ pub struct Rotors {
     position: Vec<Vector3<f64>>,
     /// Spin direction sigma_i = +1, -1, ...: sign of the reaction torque along the rotor axis.
     spin: Vec<f64>,
+    geometry: Vec<RotorGeometry>,
 }
 
 impl Rotors {
@@ -41,8 +60,15 @@ impl Rotors {
                 )
             })
             .collect();
-        let spin = (0..n)
+        let spin: Vec<f64> = (0..n)
             .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let geometry = (0..n)
+            .map(|i| RotorGeometry {
+                cos_azimuth: cos_azimuth[i],
+                sin_azimuth: sin_azimuth[i],
+                spin_k_c: spin[i] * vehicle.k_c,
+            })
             .collect();
         Rotors {
             n,
@@ -53,6 +79,7 @@ impl Rotors {
             sin_azimuth,
             position,
             spin,
+            geometry,
         }
     }
 
@@ -81,27 +108,28 @@ impl Rotors {
 
     /// Body force F_b [N] and torque tau_b [N m] (SPEC §2; paper eqs 9-10 with spin sign).
     /// `act` is the actuator state (alpha_1..n, beta_1..n, omega_1..n).
-    pub fn wrench(&self, act: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn wrench(&self, act: &[f64]) -> Wrench {
         let n = self.n;
-        let (alpha, rest) = act.split_at(n);
+        let (alpha, rest) = act[..3 * n].split_at(n);
         let (beta, omega) = rest.split_at(n);
         let k_f_l = self.k_f * self.arm_length;
         let mut force = [0.0; 3];
         let mut torque = [0.0; 3];
-        for i in 0..n {
-            let (sa, ca) = sin_cos_small(alpha[i]);
-            let (sb, cb) = sin_cos_small(beta[i]);
+        let rotors = alpha.iter().zip(beta).zip(omega).zip(&self.geometry);
+        for (((&alpha, &beta), &omega), geometry) in rotors {
+            let (sa, ca) = sin_cos_small(alpha);
+            let (sb, cb) = sin_cos_small(beta);
             let u = [sb, -sa * cb, ca * cb];
-            let w2 = omega[i] * omega[i];
+            let w2 = omega * omega;
             // In the rotor's azimuth frame O_i = L e1, so O_i x u = L (0, -u_z, u_y).
             let f = self.k_f * w2;
-            let kc = self.spin[i] * self.k_c * w2;
+            let kc = geometry.spin_k_c * w2;
             let t = [
                 -kc * u[0],
                 -k_f_l * w2 * u[2] - kc * u[1],
                 k_f_l * w2 * u[1] - kc * u[2],
             ];
-            let (c, s) = (self.cos_azimuth[i], self.sin_azimuth[i]);
+            let (c, s) = (geometry.cos_azimuth, geometry.sin_azimuth);
             force[0] += f * (c * u[0] - s * u[1]);
             force[1] += f * (s * u[0] + c * u[1]);
             force[2] += f * u[2];
@@ -109,7 +137,10 @@ impl Rotors {
             torque[1] += s * t[0] + c * t[1];
             torque[2] += t[2];
         }
-        (Vector3::from(force), Vector3::from(torque))
+        Wrench {
+            force: Vector3::from(force),
+            torque: Vector3::from(torque),
+        }
     }
 
     /// Fills the 6 x 3n wrench Jacobian d(F_b, tau_b)/da (paper eqs 31-35).
@@ -156,7 +187,10 @@ mod tests {
         let w = [3000.0, 3100.0, 3200.0, 2900.0];
         let mut act = vec![0.0; 8];
         act.extend_from_slice(&w);
-        let (f, t) = r.wrench(&act);
+        let Wrench {
+            force: f,
+            torque: t,
+        } = r.wrench(&act);
         let thrust: Vec<f64> = w.iter().map(|w| v.k_f * w * w).collect();
         let yaw: Vec<f64> = w.iter().map(|w| v.k_c * w * w).collect();
         // Rotors on +x, +y, -x, -y; rotor 1 spins so its reaction torque is -z.
@@ -177,7 +211,10 @@ mod tests {
         let mut act = vec![0.0; 12];
         act[0] = alpha; // rotor 1 (on +x) tilted about the body x axis
         act[8] = omega;
-        let (f, t) = r.wrench(&act);
+        let Wrench {
+            force: f,
+            torque: t,
+        } = r.wrench(&act);
         let thrust = v.k_f * omega * omega;
         let n = Vector3::new(0.0, -alpha.sin(), alpha.cos());
         assert!((f - n * thrust).norm() < 1e-12);
@@ -205,8 +242,14 @@ mod tests {
                 let (mut up, mut down) = (act.clone(), act.clone());
                 up[col] += h;
                 down[col] -= h;
-                let (fu, tu) = r.wrench(&up);
-                let (fd, td) = r.wrench(&down);
+                let Wrench {
+                    force: fu,
+                    torque: tu,
+                } = r.wrench(&up);
+                let Wrench {
+                    force: fd,
+                    torque: td,
+                } = r.wrench(&down);
                 for row in 0..6 {
                     let fdiff = if row < 3 {
                         (fu[row] - fd[row]) / (2.0 * h)
@@ -230,7 +273,10 @@ mod tests {
             let r = rotors(n);
             let mut act = vec![0.0; 2 * n];
             act.extend(std::iter::repeat_n(3000.0, n));
-            let (f, t) = r.wrench(&act);
+            let Wrench {
+                force: f,
+                torque: t,
+            } = r.wrench(&act);
             assert!(t.norm() < 1e-9 * f.norm(), "n={n}: {t:?}");
             assert!((f.z - n as f64 * 1.52e-6 * 9e6).abs() < 1e-9);
         }

@@ -9,7 +9,7 @@ use crate::error::{length, non_negative, positive, Result, SlungError};
 use crate::math::{euler_from_rotation, quat_from_euler};
 use crate::params::PlantParams;
 use crate::plant::{
-    state_name, Disturbance, Plant, Rates, ACT, POS, QUAT, RATE, SWING, SWING_RATE, VEL,
+    state_name, Disturbance, Plant, Rates, WrenchMemo, ACT, POS, QUAT, RATE, SWING, SWING_RATE, VEL,
 };
 use crate::rk4::Rk4;
 use crate::schedule::Schedule;
@@ -373,6 +373,7 @@ impl Simulation {
         let n_total = x.len();
         let mut k1 = vec![0.0; n_total];
         let mut rk4 = Rk4::new(n_total);
+        let mut memo = WrenchMemo::new(n_act);
         let mut u = vec![0.0; n_act];
         let mut saturated = vec![false; n_act];
         let mut failure = None;
@@ -385,7 +386,7 @@ impl Simulation {
         loop {
             let t = step as f64 * dt;
             let dist = self.disturbance.at(t);
-            let rates = plant.rates(&x, &dist);
+            let rates = plant.rates_memo(&x, &dist, &mut memo);
             if step == next_control {
                 next_control += self.control_every;
                 match &mut self.controller {
@@ -442,7 +443,8 @@ impl Simulation {
             let controller = &self.controller;
             rk4.step(t, dt, &mut x, &k1, |ts, xs, dx| {
                 let d = disturbance.at(ts);
-                let r = plant.derivative(xs, &u, &d, dx);
+                let r = plant.rates_memo(xs, &d, &mut memo);
+                plant.derivative_from_rates(xs, &r, &u, dx);
                 if let Controller::Mssc(m) = controller {
                     let (xp, xc) = xs.split_at(n_plant);
                     m.state_derivative(ts, xp, &r, xc, &mut dx[n_plant..]);
@@ -487,11 +489,16 @@ impl Simulation {
         let beyond = |range: std::ops::Range<usize>, bound: f64| {
             range.into_iter().find(|&i| x[i].abs() > bound)
         };
-        let offending = x
-            .iter()
-            .position(|v| !v.is_finite())
-            .or_else(|| beyond(POS..POS + 3, self.settings.max_position))
-            .or_else(|| beyond(RATE..RATE + 3, self.settings.max_body_rate));
+        // An OR over every value, without early exit, vectorises: a healthy state costs a
+        // few instructions; only a failing one is searched.
+        let any_non_finite = x.iter().fold(false, |bad, v| bad | !v.is_finite());
+        let offending = if any_non_finite {
+            x.iter().position(|v| !v.is_finite())
+        } else {
+            None
+        }
+        .or_else(|| beyond(POS..POS + 3, self.settings.max_position))
+        .or_else(|| beyond(RATE..RATE + 3, self.settings.max_body_rate));
         if let Some(i) = offending {
             return Err(SlungError::Diverged {
                 time: t,
