@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use crate::error::{length, Result, SlungError};
-use crate::math::{quat_from_euler, rotation_from_quat};
+use crate::math::{quat_from_euler, rotation_from_quat, sin_cos_small};
 use crate::params::PlantParams;
 use crate::rotors::{Rotors, Wrench};
 
@@ -60,13 +60,16 @@ struct CableKinematics {
     jy: Vector3<f64>,
     /// h = sum_jk d2r/dtheta_j dtheta_k thetadot_j thetadot_k, so r'' = J theta'' + h.
     h: Vector3<f64>,
+    /// cos(theta_y).
+    cos_y: f64,
 }
 
 impl CableKinematics {
     #[inline]
     fn new(theta: [f64; 2], theta_dot: [f64; 2]) -> Self {
-        let (sx, cx) = theta[0].sin_cos();
-        let (sy, cy) = theta[1].sin_cos();
+        // Swings are mostly below 45 deg: the kernels serve them, libm the rest.
+        let (sx, cx) = sin_cos_small(theta[0]);
+        let (sy, cy) = sin_cos_small(theta[1]);
         let (wx, wy) = (theta_dot[0], theta_dot[1]);
         let r = Vector3::new(-sy, sx * cy, -cx * cy);
         let jx = Vector3::new(0.0, cx * cy, sx * cy);
@@ -75,7 +78,13 @@ impl CableKinematics {
         let dxy = Vector3::new(0.0, -cx * sy, -sx * sy);
         let dyy = Vector3::new(sy, -sx * cy, cx * cy);
         let h = dxx * (wx * wx) + dxy * (2.0 * wx * wy) + dyy * (wy * wy);
-        CableKinematics { r, jx, jy, h }
+        CableKinematics {
+            r,
+            jx,
+            jy,
+            h,
+            cos_y: cy,
+        }
     }
 }
 
@@ -125,6 +134,21 @@ pub struct Plant {
     upper: Vec<f64>,
     /// Largest |rate| of each actuator.
     rate_max: Vec<f64>,
+    coupling: Coupling,
+}
+
+/// Constants of the vehicle-payload coupling, computed once (the same expressions the
+/// dynamics would evaluate at every call).
+#[derive(Debug, Clone, Copy)]
+struct Coupling {
+    /// M + m [kg].
+    total: f64,
+    /// m l / (M + m) [m].
+    k: f64,
+    /// Inverse of the Schur complement's constant factor, (M + m) / (m M l^2).
+    inv_schur: f64,
+    /// 1 / (M + m).
+    inv_total: f64,
 }
 
 impl Plant {
@@ -148,7 +172,20 @@ impl Plant {
         upper.extend(std::iter::repeat_n(lim.omega_max, n));
         let mut rate_max = vec![tilt_rate; 2 * n];
         rate_max.extend(std::iter::repeat_n(lim.omega_rate_max, n));
+        let (big_m, m, l) = (
+            params.vehicle.mass,
+            params.payload.mass,
+            params.payload.length,
+        );
+        let total = big_m + m;
+        let coupling = Coupling {
+            total,
+            k: m * l / total,
+            inv_schur: total / (m * big_m * l * l),
+            inv_total: 1.0 / total,
+        };
         Ok(Plant {
+            coupling,
             rotors: Rotors::new(&params.vehicle),
             inertia: Vector3::from(params.vehicle.inertia),
             lower,
@@ -275,8 +312,13 @@ impl Plant {
         let vehicle = &self.params.vehicle;
         let payload = &self.params.payload;
         let g = self.params.gravity;
-        let (big_m, m, l) = (vehicle.mass, payload.mass, payload.length);
-        let total = big_m + m;
+        let (m, l) = (payload.mass, payload.length);
+        let Coupling {
+            total,
+            k,
+            inv_schur,
+            inv_total,
+        } = self.coupling;
 
         let rotation = rotation_from_quat(&x[QUAT..QUAT + 4]);
         let Wrench {
@@ -300,16 +342,14 @@ impl Plant {
             -payload.damping * theta_dot[0] - m * l * cable.jx.dot(&lhg),
             -payload.damping * theta_dot[1] - m * l * cable.jy.dot(&lhg),
         );
-        let k = m * l / total;
-        let inv_schur = total / (m * big_m * l * l);
-        let cy = x[SWING + 1].cos();
+        let cy = cable.cos_y;
         let swing_accel = Vector2::new(
             (b2[0] - k * cable.jx.dot(&b1)) * inv_schur / (cy * cy),
             (b2[1] - k * cable.jy.dot(&b1)) * inv_schur,
         );
         let r_ddot = cable.jx * swing_accel[0] + cable.jy * swing_accel[1] + cable.h;
-        let accel = (b1 - (cable.jx * swing_accel[0] + cable.jy * swing_accel[1]) * (m * l))
-            * (1.0 / total);
+        let accel =
+            (b1 - (cable.jx * swing_accel[0] + cable.jy * swing_accel[1]) * (m * l)) * inv_total;
         let payload_accel = accel + r_ddot * l;
         let tension = -m * cable.r.dot(&(payload_accel + Vector3::new(0.0, 0.0, g)));
 
@@ -337,8 +377,42 @@ impl Plant {
         gated_rate(value, u, self.lower[j], self.upper[j])
     }
 
+    /// Whether the held rates `u` keep every actuator off its limits over a step `dt` from
+    /// the actuator state `act`: then no RK4 stage of that step needs the limit gate, and
+    /// `derivative_from_rates_ungated` gives the same derivative for less.
+    pub fn rates_stay_inside(&self, act: &[f64], u: &[f64], dt: f64) -> bool {
+        let n_act = self.n_actuators();
+        let (lower, upper) = (&self.lower[..n_act], &self.upper[..n_act]);
+        // Every stage value lies between a and fl(a + dt u) (rounding is monotone).
+        act[..n_act]
+            .iter()
+            .zip(&u[..n_act])
+            .zip(lower.iter().zip(upper))
+            .fold(true, |inside, ((&a, &u), (&lo, &hi))| {
+                let reach = a + dt * u;
+                inside & (a < hi) & (a > lo) & (reach < hi) & (reach > lo)
+            })
+    }
+
     /// Writes the plant-state derivative into `dx[..n_states]` from precomputed `rates`.
     pub fn derivative_from_rates(&self, x: &[f64], rates: &Rates, u: &[f64], dx: &mut [f64]) {
+        self.write_derivative(x, rates, u, true, dx);
+    }
+
+    /// As `derivative_from_rates` without the actuator-limit gate: for stages of a step
+    /// for which `rates_stay_inside` holds.
+    pub fn derivative_from_rates_ungated(
+        &self,
+        x: &[f64],
+        rates: &Rates,
+        u: &[f64],
+        dx: &mut [f64],
+    ) {
+        self.write_derivative(x, rates, u, false, dx);
+    }
+
+    #[inline]
+    fn write_derivative(&self, x: &[f64], rates: &Rates, u: &[f64], gate: bool, dx: &mut [f64]) {
         let n_act = self.n_actuators();
         // Fixed-length views, so that the constant indices below need no bounds checks.
         let (dx, dx_act) = dx[..ACT + n_act].split_at_mut(ACT);
@@ -360,6 +434,10 @@ impl Plant {
         dx[SWING_RATE] = rates.swing_accel[0];
         dx[SWING_RATE + 1] = rates.swing_accel[1];
         let u = &u[..n_act];
+        if !gate {
+            dx_act.copy_from_slice(u);
+            return;
+        }
         let (lower, upper) = (&self.lower[..n_act], &self.upper[..n_act]);
         for j in 0..n_act {
             dx_act[j] = gated_rate(x_act[j], u[j], lower[j], upper[j]);
@@ -500,5 +578,61 @@ mod tests {
             assert_ne!(fresh, before, "actuator {j}");
             assert_eq!(memo.get(&plant.rotors, &act), fresh);
         }
+    }
+
+    #[test]
+    fn the_limit_gate_is_skipped_only_when_no_stage_can_reach_a_limit() {
+        let plant = Plant::new(PlantParams::default()).unwrap();
+        let (n, n_act) = (plant.n_rotors(), plant.n_actuators());
+        let dt = 1e-3;
+        let rates = plant.rates(
+            &plant.hover_state([0.0; 3], [0.0; 3], [0.0; 2], [0.0; 2]),
+            &Disturbance::default(),
+        );
+        let mut dx_gated = vec![0.0; plant.n_states()];
+        let mut dx_ungated = dx_gated.clone();
+        let (mut inside, mut outside) = (0, 0);
+        for case in 0..2000 {
+            let mut x = plant.hover_state([0.0; 3], [0.0; 3], [0.0; 2], [0.0; 2]);
+            let mut u = vec![0.0; n_act];
+            for j in 0..n_act {
+                let (lo, hi) = plant.actuator_bounds(j);
+                let r = plant.actuator_rate_max(j);
+                // Deterministic spread of states, many within a step's reach of a limit.
+                let phase = ((case * n_act + j) as f64 * 0.618_033_988_75).fract();
+                let near = if phase < 0.5 { lo } else { hi };
+                x[ACT + j] = if case % 3 == 0 {
+                    lo + (hi - lo) * phase
+                } else {
+                    near - (near - 0.5 * (lo + hi)).signum() * r * dt * phase * 2.0
+                };
+                u[j] = r * (2.0 * ((case + 7 * j) as f64 * 0.414_213_562_37).fract() - 1.0);
+            }
+            if plant.rates_stay_inside(&x[ACT..], &u, dt) {
+                inside += 1;
+                // Every RK4 stage of the step: the derivative needs no gate.
+                for s in [0.0, 0.5, 1.0] {
+                    let mut stage = x.clone();
+                    for j in 0..n_act {
+                        stage[ACT + j] += s * dt * u[j];
+                    }
+                    plant.derivative_from_rates(&stage, &rates, &u, &mut dx_gated);
+                    plant.derivative_from_rates_ungated(&stage, &rates, &u, &mut dx_ungated);
+                    assert_eq!(dx_gated, dx_ungated, "case {case}, stage {s}");
+                }
+            } else {
+                outside += 1;
+            }
+        }
+        assert!(
+            inside > 100 && outside > 100,
+            "inside {inside}, outside {outside} (n = {n})"
+        );
+        // At a limit and pushing outward: never skipped.
+        let mut x = plant.hover_state([0.0; 3], [0.0; 3], [0.0; 2], [0.0; 2]);
+        x[ACT] = plant.actuator_bounds(0).1;
+        let mut u = vec![0.0; n_act];
+        u[0] = 1e-9;
+        assert!(!plant.rates_stay_inside(&x[ACT..], &u, dt));
     }
 }

@@ -26,21 +26,30 @@ impl Rk4 {
         F: FnMut(f64, &[f64], &mut [f64]),
     {
         let half = 0.5 * dt;
-        for i in 0..x.len() {
-            self.stage[i] = x[i] + half * k1[i];
+        // Zipped iterators: no bounds checks, so the compiler vectorises the combinations.
+        let n = x.len();
+        let (k1, k2, k3, k4) = (
+            &k1[..n],
+            &mut self.k2[..n],
+            &mut self.k3[..n],
+            &mut self.k4[..n],
+        );
+        let stage = &mut self.stage[..n];
+        for ((s, &x), &k) in stage.iter_mut().zip(&*x).zip(k1) {
+            *s = x + half * k;
         }
-        f(t + half, &self.stage, &mut self.k2);
-        for i in 0..x.len() {
-            self.stage[i] = x[i] + half * self.k2[i];
+        f(t + half, stage, k2);
+        for ((s, &x), &k) in stage.iter_mut().zip(&*x).zip(&*k2) {
+            *s = x + half * k;
         }
-        f(t + half, &self.stage, &mut self.k3);
-        for i in 0..x.len() {
-            self.stage[i] = x[i] + dt * self.k3[i];
+        f(t + half, stage, k3);
+        for ((s, &x), &k) in stage.iter_mut().zip(&*x).zip(&*k3) {
+            *s = x + dt * k;
         }
-        f(t + dt, &self.stage, &mut self.k4);
+        f(t + dt, stage, k4);
         let sixth = dt / 6.0;
-        for i in 0..x.len() {
-            x[i] += sixth * (k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        for ((((x, &a), &b), &c), &d) in x.iter_mut().zip(k1).zip(&*k2).zip(&*k3).zip(&*k4) {
+            *x += sixth * (a + 2.0 * (b + c) + d);
         }
     }
 }

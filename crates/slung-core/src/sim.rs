@@ -434,7 +434,13 @@ impl Simulation {
                 break;
             }
 
-            plant.derivative_from_rates(&x, &rates, &u, &mut k1);
+            let inside = plant.rates_stay_inside(&x[ACT..], &u, dt);
+            let derivative = if inside {
+                Plant::derivative_from_rates_ungated
+            } else {
+                Plant::derivative_from_rates
+            };
+            derivative(plant, &x, &rates, &u, &mut k1);
             if let Controller::Mssc(m) = &self.controller {
                 let (xp, xc) = x.split_at(n_plant);
                 m.state_derivative(t, xp, &rates, xc, &mut k1[n_plant..]);
@@ -444,7 +450,7 @@ impl Simulation {
             rk4.step(t, dt, &mut x, &k1, |ts, xs, dx| {
                 let d = disturbance.at(ts);
                 let r = plant.rates_memo(xs, &d, &mut memo);
-                plant.derivative_from_rates(xs, &r, &u, dx);
+                derivative(plant, xs, &r, &u, dx);
                 if let Controller::Mssc(m) = controller {
                     let (xp, xc) = xs.split_at(n_plant);
                     m.state_derivative(ts, xp, &r, xc, &mut dx[n_plant..]);
