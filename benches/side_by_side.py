@@ -2,7 +2,8 @@
 
 Measures, each against a baseline run in the same process:
 
-* plant-only RK4 (open loop, hovering at trim, logging every 1000th step);
+* plant-only RK4 (open loop, hovering at trim, logging every 1000th step), and the same
+  with every actuator moving (so the rotor wrench changes at every stage);
 * the closed loop (robust FT-MSSC, control at every step) on the paper's step scenario;
 * the same closed-loop run in the numpy baseline (``benches/numpy_baseline.py``), the
   code a user would otherwise write, and the ratio Rust / numpy;
@@ -70,6 +71,26 @@ def hover_config(duration: float) -> dict[str, Any]:
     return run_config(settings=slung.Settings(duration=duration, log_every=1000))
 
 
+def moving_config(duration: float) -> dict[str, Any]:
+    """Open loop with every actuator moving: tilt and rotor-speed rates that switch sign
+    every 0.25 s (small, so the open-loop vehicle stays near hover for a few seconds).
+    Unlike the hover run, the rotor wrench changes at every RK4 stage."""
+    n = 4
+    times, rows = [], []
+    for k in range(int(duration / 0.25) + 1):
+        sign = (1.0 if k % 2 == 0 else -1.0) * (0.5 if k == 0 else 1.0)
+        row = [
+            sign * (0.02 if j < 2 * n else 5.0) * (1.0 if j % 3 == 0 else -0.7)
+            for j in range(3 * n)
+        ]
+        times.append(0.25 * k)
+        rows.append(row)
+    return run_config(
+        control=slung.OpenLoop(slung.Schedule(times, rows)),
+        settings=slung.Settings(duration=duration, log_every=1000),
+    )
+
+
 def peak_memory_of_long_run(hours: float) -> float:
     """Peak resident memory [MB] of a child process that runs ``hours`` of simulated time
     at 1 kHz (closed loop, logging every 100th step) and keeps the result."""
@@ -101,6 +122,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     plant_cfg = hover_config(plant_seconds)
     plant_steps = round(plant_seconds / 1e-3)
     t_plant = best_of(repeats, lambda: _core.simulate(plant_cfg))
+    moving_seconds = 5.0
+    moving_cfg = moving_config(moving_seconds)
+    moving_steps = round(moving_seconds / 1e-3)
+    t_moving = best_of(repeats, lambda: _core.simulate(moving_cfg))
 
     loop_cfg = step_config(20.0, 100)
     loop_steps = 20_000
@@ -126,6 +151,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     figures = {
         "plant_steps_per_s": plant_steps / t_plant,
+        "plant_moving_steps_per_s": moving_steps / t_moving,
         "closed_loop_steps_per_s": loop_steps / t_loop,
         "numpy_steps_per_s": short_steps / t_numpy,
         "numpy_ratio": t_numpy / t_rust_short,
@@ -142,7 +168,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "self_max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
     rows = [
-        ("plant-only RK4, 1 thread", f"{figures['plant_steps_per_s']:,.0f} steps/s"),
+        ("plant-only RK4, 1 thread (hover)", f"{figures['plant_steps_per_s']:,.0f} steps/s"),
+        (
+            "plant-only RK4, 1 thread (actuators moving)",
+            f"{figures['plant_moving_steps_per_s']:,.0f} steps/s",
+        ),
         ("closed loop, control every step", f"{figures['closed_loop_steps_per_s']:,.0f} steps/s"),
         ("numpy baseline, same closed loop", f"{figures['numpy_steps_per_s']:,.0f} steps/s"),
         ("Rust / numpy on the same run", f"{figures['numpy_ratio']:,.0f} x"),

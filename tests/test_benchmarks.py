@@ -22,6 +22,7 @@ def test_side_by_side_quick_run_prints_its_json_figures(capsys):
     assert json.loads(last) == json.loads(json.dumps(figures))
     for key in (
         "plant_steps_per_s",
+        "plant_moving_steps_per_s",
         "closed_loop_steps_per_s",
         "numpy_ratio",
         "batch_scaling",
