@@ -4,7 +4,7 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::allocation::{Allocator, InputMatrix};
-use super::chain::{ChainGains, ChainOutput};
+use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput};
 use super::{AdaptiveForm, AdaptiveTarget, MassModel, MsscConfig};
 use crate::error::{length, Result, SlungError};
 use crate::math::{log_so3, rotation_from_euler};
@@ -238,30 +238,28 @@ impl Mssc {
         let attitude_error = log_so3(&(r_ref.transpose() * rates.rotation));
         // Swing feedback (SPEC §5): the vehicle moves toward the payload's horizontal offset.
         let offset = rates.cable * (self.config.swing_gain * self.cable_length);
-        let mut out = [ChainOutput::default(); CHANNELS];
-        for (c, chain) in out.iter_mut().enumerate() {
-            let (gains, z, z2d_offset) = if c < 3 {
+        let inputs: [ChainInput; CHANNELS] = std::array::from_fn(|c| {
+            let (z, z2d_offset) = if c < 3 {
                 (
-                    &self.translation,
                     [x[POS + c] - p_ref[c], x[VEL + c], rates.accel[c]],
                     if c < 2 { offset[c] } else { 0.0 },
                 )
             } else {
                 let a = c - 3;
-                (
-                    &self.rotation,
-                    [attitude_error[a], x[RATE + a], rates.ang_accel[a]],
-                    0.0,
-                )
+                ([attitude_error[a], x[RATE + a], rates.ang_accel[a]], 0.0)
             };
-            *chain = gains.evaluate(
+            ChainInput {
                 z,
-                self.nu_eff(c, states),
+                nu: self.nu_eff(c, states),
                 z2d_offset,
-                self.switching_gain(c, states),
-            );
-        }
-        out
+                switching_gain: self.switching_gain(c, states),
+            }
+        });
+        let (t_gains, r_gains) = (&self.translation, &self.rotation);
+        evaluate_chains(
+            [t_gains, t_gains, t_gains, r_gains, r_gains, r_gains],
+            &inputs,
+        )
     }
 
     /// Derivatives of the adaptive gains (paper eqs 60, 69, 74 with SPEC's leakage and
