@@ -387,7 +387,8 @@ impl Simulation {
             let t = step as f64 * dt;
             let dist = self.disturbance.at(t);
             let rates = plant.rates_memo(&x, &dist, &mut memo);
-            if step == next_control {
+            let sampled = step == next_control;
+            if sampled {
                 next_control += self.control_every;
                 match &mut self.controller {
                     Controller::OpenLoop(schedule) => {
@@ -443,7 +444,11 @@ impl Simulation {
             derivative(plant, &x, &rates, &u, &mut k1);
             if let Controller::Mssc(m) = &self.controller {
                 let (xp, xc) = x.split_at(n_plant);
-                m.state_derivative(t, xp, &rates, xc, &mut k1[n_plant..]);
+                if sampled {
+                    m.adaptation_rates(&m.last_sample().chains, xc, &mut k1[n_plant..]);
+                } else {
+                    m.state_derivative(t, xp, &rates, xc, &mut k1[n_plant..]);
+                }
             }
             let disturbance = &self.disturbance;
             let controller = &self.controller;

@@ -48,9 +48,12 @@ pub struct ChainInput {
 /// level by level across the channels: a level's powers of different channels do not
 /// depend on each other, so these long-latency libm calls overlap instead of waiting for
 /// one another (~15 % off the six chains of a control sample).
+/// Without `with_w`, the commanded rates are left NaN and their powers skipped (the
+/// adaptive law at the RK4 stages needs only the sliding variables).
 pub fn evaluate_chains<const N: usize>(
     gains: [&ChainGains; N],
     inputs: &[ChainInput; N],
+    with_w: bool,
 ) -> [ChainOutput; N] {
     use std::array::from_fn;
     let exponent = |c: usize, level: usize| (1.0 + gains[c].q[level]) * gains[c].gamma - 1.0;
@@ -77,7 +80,11 @@ pub fn evaluate_chains<const N: usize>(
         } else {
             0.0
         };
-        let w = -g.k[2] * sig(s3[c], g.q[2]) - input.nu[2] * sig(s3[c], exponent(c, 2)) - switching;
+        let w = if with_w {
+            -g.k[2] * sig(s3[c], g.q[2]) - input.nu[2] * sig(s3[c], exponent(c, 2)) - switching
+        } else {
+            f64::NAN
+        };
         ChainOutput {
             s: [s1[c], s2[c], s3[c]],
             z2d: z2d[c],
@@ -105,7 +112,7 @@ impl ChainGains {
             z2d_offset,
             switching_gain,
         };
-        evaluate_chains([self], &[input])[0]
+        evaluate_chains([self], &[input], true)[0]
     }
 
     /// Exponent of the adaptive law's driving term |s_i|^((1+Q_i) gamma) (paper eq 60).

@@ -234,6 +234,18 @@ impl Mssc {
         rates: &Rates,
         states: &[f64],
     ) -> [ChainOutput; CHANNELS] {
+        self.chains_with(t, x, rates, states, true)
+    }
+
+    /// `chains`, with the commanded rates w only when `with_w`.
+    fn chains_with(
+        &self,
+        t: f64,
+        x: &[f64],
+        rates: &Rates,
+        states: &[f64],
+        with_w: bool,
+    ) -> [ChainOutput; CHANNELS] {
         let (p_ref, r_ref) = self.reference.at(t);
         let attitude_error = log_so3(&(r_ref.transpose() * rates.rotation));
         // Swing feedback (SPEC §5): the vehicle moves toward the payload's horizontal offset.
@@ -259,6 +271,7 @@ impl Mssc {
         evaluate_chains(
             [t_gains, t_gains, t_gains, r_gains, r_gains, r_gains],
             &inputs,
+            with_w,
         )
     }
 
@@ -272,10 +285,23 @@ impl Mssc {
         states: &[f64],
         out: &mut [f64],
     ) {
+        if self.config.adaptive.is_some() {
+            let chains = self.chains_with(t, x, rates, states, false);
+            self.adaptation_rates(&chains, states, out);
+        }
+    }
+
+    /// `state_derivative` from the chains at that state, when they are known already (the
+    /// control sample at the start of a step has just computed them).
+    pub fn adaptation_rates(
+        &self,
+        chains: &[ChainOutput; CHANNELS],
+        states: &[f64],
+        out: &mut [f64],
+    ) {
         let Some(a) = &self.config.adaptive else {
             return;
         };
-        let chains = self.chains(t, x, rates, states);
         // Besides stopping at the cap, approach it no faster than (cap - value)/T_c, T_c the
         // control period (>= the integration step): the plain gate let one RK4 step carry
         // a gain up to a step's increment past its cap; with this bound every stage slope
