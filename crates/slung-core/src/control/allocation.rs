@@ -17,13 +17,20 @@ pub struct Allocation {
     pub scale: [f64; 3],
 }
 
+impl Allocation {
+    /// Sizes the vectors for `n` actuators (nothing to do when they already are).
+    fn resize(&mut self, n: usize) {
+        self.u.resize(n, 0.0);
+        self.requested.resize(n, 0.0);
+        self.saturated.resize(n, false);
+    }
+}
+
 /// Allocation weights and work buffers (no heap allocation per call).
 #[derive(Debug, Clone)]
 pub struct Allocator {
     weight: Vec<f64>,
-    /// W's diagonal with the actuators at a state limit zeroed (re-allocation).
-    free: Vec<f64>,
-    /// Row j: W_jj B[:, j]^T for the weights of the latest solve.
+    /// Row j: W_jj B[:, j]^T, with W_jj zeroed for an actuator at a state limit.
     wbt: Vec<[f64; 6]>,
     /// The rotational, translational and null-space parts of U.
     parts: [Vec<f64>; 3],
@@ -34,17 +41,16 @@ impl Allocator {
     /// `weight` is W's diagonal, `U_max^2` per actuator.
     pub fn new(weight: Vec<f64>) -> Self {
         let n = weight.len();
+        let mut out = Allocation {
+            scale: [1.0; 3],
+            ..Allocation::default()
+        };
+        out.resize(n);
         Allocator {
-            free: weight.clone(),
             weight,
             wbt: vec![[0.0; 6]; n],
             parts: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-            out: Allocation {
-                u: vec![0.0; n],
-                requested: vec![0.0; n],
-                saturated: vec![false; n],
-                scale: [1.0; 3],
-            },
+            out,
         }
     }
 
@@ -65,71 +71,101 @@ impl Allocator {
         lower: &[f64],
         upper: &[f64],
     ) -> &Allocation {
-        let n = b.len();
-        let mut rot = [0.0; 6];
-        rot[3..].copy_from_slice(&demand[3..]);
-        let mut trans = [0.0; 6];
-        trans[..3].copy_from_slice(&demand[..3]);
-        let mut b_pull = [0.0; 6];
-        for (col, &p) in b.iter().zip(pull) {
-            for r in 0..6 {
-                b_pull[r] += col[r] * p;
-            }
-        }
-        for j in 0..n {
-            self.free[j] = if at_limit(lower[j], upper[j]) {
-                0.0
-            } else {
-                self.weight[j]
-            };
-        }
-        let rhs = [rot, trans, b_pull];
-        let [u_rot, u_trans, u_null] = &mut self.parts;
-        // When the actuators not at a limit no longer span the six axes (every tilt at
-        // its limit leaves the rotor speeds: thrust and three torques), serve what they can:
-        // a slightly regularised solve gives the least-squares part of the demand that
-        // lies in their range, instead of stopping at the blocked ones.
-        let solved = weighted_solve(
-            b,
-            &self.free,
-            &mut self.wbt,
-            &rhs,
-            &mut [u_rot, u_trans, u_null],
-            0.0,
-        ) || weighted_solve(
-            b,
-            &self.free,
-            &mut self.wbt,
-            &rhs,
-            &mut [u_rot, u_trans, u_null],
-            RIDGE,
-        );
-        if !solved {
-            // No actuator authority at all (rotors stopped): no demand is served, only the
-            // pull toward the preferred state acts.
-            for part in &mut self.parts {
-                part.fill(0.0);
-            }
-        }
-        for j in 0..n {
-            self.parts[2][j] = pull[j] - self.parts[2][j];
-        }
-        let out = &mut self.out;
-        for j in 0..n {
-            out.requested[j] = self.parts[0][j] + self.parts[1][j] + self.parts[2][j];
-            out.saturated[j] = out.requested[j] < lower[j]
-                || out.requested[j] > upper[j]
-                || at_limit(lower[j], upper[j]);
-            out.u[j] = 0.0;
-        }
-        for (k, dir) in self.parts.iter().enumerate() {
-            let c = largest_step(&out.u, dir, lower, upper);
-            for j in 0..n {
-                out.u[j] += c * dir[j];
-            }
-            out.scale[k] = c;
-        }
+        let mut out = std::mem::take(&mut self.out);
+        self.allocate_into(b, demand, pull, lower, upper, &mut out);
+        self.out = out;
         &self.out
+    }
+
+    /// [`Allocator::allocate`] into `out` (sized to B's columns), for a caller that keeps
+    /// the result: it saves copying it.
+    pub fn allocate_into(
+        &mut self,
+        b: &[[f64; 6]],
+        demand: &[f64; 6],
+        pull: &[f64],
+        lower: &[f64],
+        upper: &[f64],
+        out: &mut Allocation,
+    ) {
+        let n = b.len();
+        out.resize(n);
+        // Everything sliced to B's length: the index loops below need no bounds checks.
+        let (weight, wbt) = (&self.weight[..n], &mut self.wbt[..n]);
+        let (pull, lower, upper) = (&pull[..n], &lower[..n], &upper[..n]);
+        let (u, requested, saturated) = (
+            &mut out.u[..n],
+            &mut out.requested[..n],
+            &mut out.saturated[..n],
+        );
+
+        // One pass over the actuators: the weights, the rows W_jj B_j^T and the lower
+        // triangle of B W B^T. Sums of adjacent entries are kept as pairs (gram[r][p]
+        // holds G[r][2p] and G[r][2p + 1], those with 2p <= r): the compiler keeps a pair
+        // in one vector register and updates it with one instruction, adding in the same
+        // order as one entry at a time.
+        let mut gram = [[[0.0; 2]; 3]; 6];
+        for j in 0..n {
+            let col = b[j];
+            saturated[j] = at_limit(lower[j], upper[j]);
+            let w = if saturated[j] { 0.0 } else { weight[j] };
+            let row: [f64; 6] = std::array::from_fn(|r| w * col[r]);
+            wbt[j] = row;
+            for r in 0..6 {
+                for p in 0..=r / 2 {
+                    for h in 0..2 {
+                        gram[r][p][h] += row[r] * col[2 * p + h];
+                    }
+                }
+            }
+        }
+        let gram = std::array::from_fn(|r| std::array::from_fn(|c| gram[r][c / 2][c % 2]));
+        let mut b_pull = [0.0; 6];
+        for j in 0..n {
+            for r in 0..6 {
+                b_pull[r] += b[j][r] * pull[j];
+            }
+        }
+        // The rotational demand, the translational demand and B pull, side by side.
+        let rhs = std::array::from_fn(|r| {
+            if r < 3 {
+                [0.0, demand[r], b_pull[r]]
+            } else {
+                [demand[r], 0.0, b_pull[r]]
+            }
+        });
+        let y = solve_gram(&gram, rhs);
+
+        // The parts W B^T Y (all zero without a solution: no actuator authority at all,
+        // rotors stopped, and only the pull toward the preferred state acts), the
+        // requested rates and the largest step along the rotational part.
+        let [rot, trans, null] = &mut self.parts;
+        let (rot, trans, null) = (&mut rot[..n], &mut trans[..n], &mut null[..n]);
+        let mut c_rot = 1.0;
+        for j in 0..n {
+            let mut d = [0.0; 3];
+            if let Some(y) = &y {
+                for r in 0..6 {
+                    for k in 0..3 {
+                        d[k] += wbt[j][r] * y[r][k];
+                    }
+                }
+            }
+            (rot[j], trans[j], null[j]) = (d[0], d[1], pull[j] - d[2]);
+            requested[j] = rot[j] + trans[j] + null[j];
+            saturated[j] |= requested[j] < lower[j] || requested[j] > upper[j];
+            u[j] = 0.0;
+            c_rot = step(c_rot, 0.0, rot[j], lower[j], upper[j]);
+        }
+        // Each part in turn, scaled by the largest c in [0, 1] that keeps U in the box;
+        // the pass adding one part finds the step along the next.
+        let c_rot = c_rot.clamp(0.0, 1.0);
+        let c_trans = add_and_step(u, c_rot, rot, trans, lower, upper);
+        let c_null = add_and_step(u, c_trans, trans, null, lower, upper);
+        for j in 0..n {
+            u[j] += c_null * null[j];
+        }
+        out.scale = [c_rot, c_trans, c_null];
     }
 }
 
@@ -150,64 +186,50 @@ fn at_limit(lower: f64, upper: f64) -> bool {
 /// can do.
 const RIDGE: f64 = 1e-9;
 
-/// `dirs[k] = W B^T (B W B^T + ridge max_i G_ii I)^-1 rhs[k]` (W = diag(weight)); false,
-/// with `dirs` untouched, when the matrix is singular.
-fn weighted_solve(
-    b: &[[f64; 6]],
-    weight: &[f64],
-    wbt: &mut [[f64; 6]],
-    rhs: &[[f64; 6]],
-    dirs: &mut [&mut Vec<f64>],
-    ridge: f64,
-) -> bool {
-    let mut gram = [[0.0; 6]; 6];
-    for ((col, row), &w) in b.iter().zip(wbt.iter_mut()).zip(weight) {
-        for r in 0..6 {
-            row[r] = w * col[r];
-        }
-        for r in 0..6 {
-            for c in 0..=r {
-                gram[r][c] += row[r] * col[c];
-            }
-        }
-    }
+/// `Y = G^-1 RHS` for the Gram matrix `G = B W B^T` (lower triangle); when G is singular
+/// (the free actuators do not span the six axes: every tilt at its limit leaves the rotor
+/// speeds, thrust and three torques), `(G + RIDGE max_i G_ii I)^-1 RHS`, the least-squares
+/// part of the demand that lies in their range, instead of stopping at the blocked ones.
+/// None when that fails too.
+fn solve_gram(gram: &[[f64; 6]; 6], rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]> {
     let largest = (0..6).fold(0.0_f64, |m, i| m.max(gram[i][i]));
-    for (i, row) in gram.iter_mut().enumerate() {
-        row[i] += ridge * largest;
-    }
-    let mut columns = [[0.0; 3]; 6];
-    for (k, v) in rhs.iter().enumerate() {
-        for r in 0..6 {
-            columns[r][k] = v[r];
-        }
-    }
-    let Some(y) = solve_spd(&gram, columns) else {
-        return false;
+    // Without ridge: adding 0 * largest to the diagonal would change nothing, unless G
+    // overflowed (0 * inf = NaN, a failed solve).
+    let plain = if largest.is_finite() {
+        solve_spd(gram, rhs)
+    } else {
+        None
     };
-    for (j, row) in wbt.iter().enumerate() {
-        for (k, dir) in dirs.iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for r in 0..6 {
-                acc += row[r] * y[r][k];
-            }
-            dir[j] = acc;
+    plain.or_else(|| {
+        let mut ridged = *gram;
+        for (i, row) in ridged.iter_mut().enumerate() {
+            row[i] += RIDGE * largest;
         }
-    }
-    true
+        solve_spd(&ridged, rhs)
+    })
 }
 
 /// Solves `G Y = RHS` for a symmetric positive definite 6 x 6 `G` (lower triangle used)
 /// by Cholesky; None when G is singular (rotors stopped, too few free actuators), judged
 /// by a pivot below 1e-10 of its diagonal entry: rank-deficient G otherwise passes with a
 /// round-off pivot and gives an arbitrary, huge solution.
+///
+/// Every loop runs over the constant 0..6, with the triangle as a condition: the compiler
+/// then unrolls the whole solve and keeps L in registers (half the instructions of loops
+/// bounded by i and j, which it leaves rolled).
 fn solve_spd(g: &[[f64; 6]; 6], mut rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]> {
     let mut l = [[0.0; 6]; 6];
     let mut inv_diag = [0.0; 6];
     for i in 0..6 {
-        for j in 0..=i {
+        for j in 0..6 {
+            if j > i {
+                continue;
+            }
             let mut sum = g[i][j];
-            for k in 0..j {
-                sum -= l[i][k] * l[j][k];
+            for k in 0..6 {
+                if k < j {
+                    sum -= l[i][k] * l[j][k];
+                }
             }
             if i == j {
                 if sum.is_nan() || sum <= 1e-10 * g[i][i] {
@@ -221,9 +243,11 @@ fn solve_spd(g: &[[f64; 6]; 6], mut rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]>
         }
     }
     for i in 0..6 {
-        for k in 0..i {
-            for c in 0..3 {
-                rhs[i][c] -= l[i][k] * rhs[k][c];
+        for k in 0..6 {
+            if k < i {
+                for c in 0..3 {
+                    rhs[i][c] -= l[i][k] * rhs[k][c];
+                }
             }
         }
         for c in 0..3 {
@@ -231,9 +255,11 @@ fn solve_spd(g: &[[f64; 6]; 6], mut rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]>
         }
     }
     for i in (0..6).rev() {
-        for k in i + 1..6 {
-            for c in 0..3 {
-                rhs[i][c] -= l[k][i] * rhs[k][c];
+        for k in 0..6 {
+            if k > i {
+                for c in 0..3 {
+                    rhs[i][c] -= l[k][i] * rhs[k][c];
+                }
             }
         }
         for c in 0..3 {
@@ -243,17 +269,41 @@ fn solve_spd(g: &[[f64; 6]; 6], mut rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]>
     Some(rhs)
 }
 
-/// The largest c in [0, 1] with `lower <= base + c dir <= upper` (base inside the box).
-fn largest_step(base: &[f64], dir: &[f64], lower: &[f64], upper: &[f64]) -> f64 {
-    let mut c: f64 = 1.0;
-    for j in 0..base.len() {
-        if dir[j] > 0.0 {
-            c = c.min((upper[j] - base[j]) / dir[j]);
-        } else if dir[j] < 0.0 {
-            c = c.min((lower[j] - base[j]) / dir[j]);
-        }
+/// The largest step `c' <= c` with `lower <= base + c' dir <= upper` (base inside the box).
+#[inline]
+fn step(c: f64, base: f64, dir: f64, lower: f64, upper: f64) -> f64 {
+    let limit = if dir > 0.0 {
+        (upper - base) / dir
+    } else if dir < 0.0 {
+        (lower - base) / dir
+    } else {
+        return c;
+    };
+    // `c.min(limit)` (c is never NaN, a NaN limit is ignored) in one instruction.
+    if limit < c {
+        limit
+    } else {
+        c
     }
-    c.clamp(0.0, 1.0)
+}
+
+/// Adds `c dir` to u and returns the largest c' in [0, 1] with `u + c' next` in the box.
+fn add_and_step(
+    u: &mut [f64],
+    c: f64,
+    dir: &[f64],
+    next: &[f64],
+    lower: &[f64],
+    upper: &[f64],
+) -> f64 {
+    let n = u.len();
+    let (dir, next, lower, upper) = (&dir[..n], &next[..n], &lower[..n], &upper[..n]);
+    let mut c_next = 1.0;
+    for j in 0..n {
+        u[j] += c * dir[j];
+        c_next = step(c_next, u[j], next[j], lower[j], upper[j]);
+    }
+    c_next.clamp(0.0, 1.0)
 }
 
 #[cfg(test)]
@@ -383,5 +433,59 @@ mod tests {
             assert!((achieved[r] - out.scale[1] * demand[r]).abs() < 1e-9);
         }
         assert!(out.u.iter().all(|u| u.abs() <= 0.5 + 1e-12));
+    }
+
+    #[test]
+    fn allocate_into_sizes_and_fills_an_empty_allocation_like_allocate() {
+        let b = example(12);
+        let mut alloc = Allocator::new((0..12).map(|j| 1.0 + j as f64).collect());
+        let demand = [3.0, -2.0, 1.0, 0.05, -0.4, 0.2];
+        let pull: Vec<f64> = (0..12).map(|j| 0.1 * (j as f64).sin()).collect();
+        let (lower, upper) = (vec![-0.5; 12], vec![0.5; 12]);
+        let expected = alloc.allocate(&b, &demand, &pull, &lower, &upper).clone();
+        assert!(expected.scale[1] < 1.0, "a limit should bind");
+        let mut out = Allocation::default();
+        alloc.allocate_into(&b, &demand, &pull, &lower, &upper, &mut out);
+        assert_eq!(out, expected);
+    }
+
+    #[test]
+    fn serves_the_reachable_part_when_the_free_actuators_do_not_span_the_axes() {
+        // Eight of twelve actuators at a state limit: the four left span four axes, the
+        // ridge solve gives the least-squares part of the demand in their range.
+        let b = example(12);
+        let mut alloc = Allocator::new(vec![1.0; 12]);
+        let demand = [0.3, -0.2, 0.1, 0.05, -0.4, 0.2];
+        let lower = vec![-1e9; 12];
+        let upper: Vec<f64> = (0..12).map(|j| if j < 8 { 0.0 } else { 1e9 }).collect();
+        let out = alloc.allocate(&b, &demand, &[0.0; 12], &lower, &upper);
+        assert_eq!(out.scale, [1.0, 1.0, 1.0]);
+        assert!(out.u[..8].iter().all(|&u| u == 0.0));
+        let achieved = product(&b, &out.u);
+        let miss: Vec<f64> = (0..6).map(|r| demand[r] - achieved[r]).collect();
+        assert!(
+            miss.iter().any(|m| m.abs() > 1e-3),
+            "six axes cannot all be met"
+        );
+        for col in &b[8..] {
+            let along: f64 = (0..6).map(|r| col[r] * miss[r]).sum();
+            assert!(
+                along.abs() < 1e-6,
+                "the miss has a part {along:e} in their range"
+            );
+        }
+    }
+
+    #[test]
+    fn an_overflowing_gram_matrix_leaves_only_the_pull() {
+        // B W B^T = inf: no solve is trusted, as with no actuator authority at all.
+        let b: InputMatrix = example(12).iter().map(|c| c.map(|v| v * 1e200)).collect();
+        let mut alloc = Allocator::new(vec![1.0; 12]);
+        let pull: Vec<f64> = (0..12).map(|j| 0.1 * (j as f64).cos()).collect();
+        let (lower, upper) = (vec![-1.0; 12], vec![1.0; 12]);
+        let out = alloc.allocate(&b, &[1.0; 6], &pull, &lower, &upper);
+        assert_eq!(out.u, pull);
+        assert_eq!(out.requested, pull);
+        assert_eq!(out.scale, [1.0, 1.0, 1.0]);
     }
 }
