@@ -379,10 +379,14 @@ impl Mssc {
             self.lower[j] = (-rate).max(((lo - act[j]) / hold).min(0.0));
             self.upper[j] = rate.min(((hi - act[j]) / hold).max(0.0));
         }
-        let allocation =
-            self.allocator
-                .allocate(&self.input, &demand, &self.pull, &self.lower, &self.upper);
-        self.last.allocation.clone_from(allocation);
+        self.allocator.allocate_into(
+            &self.input,
+            &demand,
+            &self.pull,
+            &self.lower,
+            &self.upper,
+            &mut self.last.allocation,
+        );
         self.last.chains = chains;
         self.last.drift = drift;
         self.last.reference = self.reference.at(t).0;
