@@ -151,11 +151,15 @@ impl Allocator {
                     }
                 }
             }
-            (rot[j], trans[j], null[j]) = (d[0], d[1], pull[j] - d[2]);
-            requested[j] = rot[j] + trans[j] + null[j];
-            saturated[j] |= requested[j] < lower[j] || requested[j] > upper[j];
+            // Locals, not reads of the slices just written: the compiler cannot tell that
+            // these do not alias and would load every value back.
+            let (r, t, p) = (d[0], d[1], pull[j] - d[2]);
+            (rot[j], trans[j], null[j]) = (r, t, p);
+            let req = r + t + p;
+            requested[j] = req;
+            saturated[j] |= req < lower[j] || req > upper[j];
             u[j] = 0.0;
-            c_rot = step(c_rot, 0.0, rot[j], lower[j], upper[j]);
+            c_rot = step(c_rot, 0.0, r, lower[j], upper[j]);
         }
         // Each part in turn, scaled by the largest c in [0, 1] that keeps U in the box;
         // the pass adding one part finds the step along the next.

@@ -97,6 +97,15 @@ pub struct ControlSample {
     pub reference: Vector3<f64>,
 }
 
+/// One actuator's state bounds, rate limit and preferred state.
+#[derive(Debug, Clone, Copy)]
+struct Actuator {
+    lower: f64,
+    upper: f64,
+    rate: f64,
+    preferred: f64,
+}
+
 /// The robust (or, with `adaptive`, the adaptive) FT-MSSC bound to one plant.
 #[derive(Debug, Clone)]
 pub struct Mssc {
@@ -107,7 +116,9 @@ pub struct Mssc {
     allocator: Allocator,
     jacobian: WrenchJacobian,
     input: InputMatrix,
-    preferred: Vec<f64>,
+    /// Per actuator: state bounds, rate limit and preferred state (the plant's, kept here
+    /// for one loop over plain slices).
+    actuators: Vec<Actuator>,
     pull: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
@@ -137,10 +148,17 @@ impl Mssc {
         let weight = (0..n_act)
             .map(|j| plant.actuator_rate_max(j).powi(2))
             .collect();
-        let mut preferred = vec![0.0; n_act];
-        for j in 2 * n..3 * n {
-            preferred[j] = plant.hover_speed();
-        }
+        let actuators = (0..n_act)
+            .map(|j| {
+                let (lower, upper) = plant.actuator_bounds(j);
+                Actuator {
+                    lower,
+                    upper,
+                    rate: plant.actuator_rate_max(j),
+                    preferred: if j >= 2 * n { plant.hover_speed() } else { 0.0 },
+                }
+            })
+            .collect();
         let translation = ChainGains {
             q: config.q,
             gamma: config.gamma,
@@ -162,7 +180,7 @@ impl Mssc {
             allocator: Allocator::new(weight),
             jacobian: vec![[0.0; 6]; n_act],
             input: vec![[0.0; 6]; n_act],
-            preferred,
+            actuators,
             pull: vec![0.0; n_act],
             lower: vec![0.0; n_act],
             upper: vec![0.0; n_act],
@@ -358,27 +376,25 @@ impl Mssc {
         let i_alpha = self.inertia.component_mul(&rates.ang_accel);
         let drift_r =
             -(rates.ang_accel.cross(&i_omega) + omega.cross(&i_alpha)).component_div(&self.inertia);
-        let map_t = inv_mass * r;
-        let inv_inertia = self.inertia.map(|v| 1.0 / v);
-        for (col, jac) in self.input.iter_mut().zip(&self.jacobian) {
-            let dt = map_t * Vector3::new(jac[0], jac[1], jac[2]);
-            for k in 0..3 {
-                col[k] = dt[k];
-                col[k + 3] = jac[k + 3] * inv_inertia[k];
-            }
-        }
+        input_matrix(
+            &mut self.input,
+            &self.jacobian,
+            &(inv_mass * r),
+            &self.inertia.map(|v| 1.0 / v),
+        );
         let drift = Vector6::new(
             drift_t[0], drift_t[1], drift_t[2], drift_r[0], drift_r[1], drift_r[2],
         );
         let demand: [f64; 6] = std::array::from_fn(|c| chains[c].w - drift[c]);
-        for j in 0..n_act {
-            self.pull[j] = -self.config.null_space_gain * (act[j] - self.preferred[j]);
-            // Rate limits, tightened so the held rate cannot carry the state past its limit.
-            let (lo, hi) = plant.actuator_bounds(j);
-            let rate = plant.actuator_rate_max(j);
-            self.lower[j] = (-rate).max(((lo - act[j]) / hold).min(0.0));
-            self.upper[j] = rate.min(((hi - act[j]) / hold).max(0.0));
-        }
+        pull_and_limits(
+            &mut self.pull,
+            &mut self.lower,
+            &mut self.upper,
+            act,
+            &self.actuators,
+            -self.config.null_space_gain,
+            hold,
+        );
         self.allocator.allocate_into(
             &self.input,
             &demand,
@@ -396,5 +412,51 @@ impl Mssc {
     /// The most recent control sample.
     pub fn last_sample(&self) -> &ControlSample {
         &self.last
+    }
+}
+
+// The loops below are functions of their own so that their slices are arguments: the
+// compiler then knows the written ones alias nothing and vectorizes without run-time
+// overlap checks (inlined or not).
+
+/// Columns of B: translation rows `map_t dF_b/da`, rotation rows `I^-1 dtau_b/da`.
+#[inline]
+fn input_matrix(
+    input: &mut [[f64; 6]],
+    jacobian: &[[f64; 6]],
+    map_t: &Matrix3<f64>,
+    inv_inertia: &Vector3<f64>,
+) {
+    for (col, jac) in input.iter_mut().zip(jacobian) {
+        let dt = map_t * Vector3::new(jac[0], jac[1], jac[2]);
+        for k in 0..3 {
+            col[k] = dt[k];
+            col[k + 3] = jac[k + 3] * inv_inertia[k];
+        }
+    }
+}
+
+/// The null-space pull toward the preferred state and the rate limits, tightened so that
+/// the held rate cannot carry the state past its limit.
+#[inline]
+fn pull_and_limits(
+    pull: &mut [f64],
+    lower: &mut [f64],
+    upper: &mut [f64],
+    act: &[f64],
+    actuators: &[Actuator],
+    gain: f64,
+    hold: f64,
+) {
+    for ((((pull, lower), upper), &a), limits) in pull
+        .iter_mut()
+        .zip(lower)
+        .zip(upper)
+        .zip(act)
+        .zip(actuators)
+    {
+        *pull = gain * (a - limits.preferred);
+        *lower = (-limits.rate).max(((limits.lower - a) / hold).min(0.0));
+        *upper = limits.rate.min(((limits.upper - a) / hold).max(0.0));
     }
 }
