@@ -378,18 +378,20 @@ impl Plant {
     }
 
     /// Whether the held rates `u` keep every actuator off its limits over a step `dt` from
-    /// the actuator state `act`: then no RK4 stage of that step needs the limit gate, and
-    /// `derivative_from_rates_ungated` gives the same derivative for less.
+    /// the actuator state `act`: then no RK4 stage of that step needs the limit gate
+    /// (`derivative_from_rates_ungated` gives the same derivative for less), and the step
+    /// ends inside the limits (the projection needs no clamp).
     pub fn rates_stay_inside(&self, act: &[f64], u: &[f64], dt: f64) -> bool {
         let n_act = self.n_actuators();
         let (lower, upper) = (&self.lower[..n_act], &self.upper[..n_act]);
-        // Every stage value lies between a and fl(a + dt u) (rounding is monotone).
+        // Every stage value lies between a and fl(a + dt u) (rounding is monotone), the
+        // step's result within a + dt u (1 +- 1e-15): twice the reach covers both.
         act[..n_act]
             .iter()
             .zip(&u[..n_act])
             .zip(lower.iter().zip(upper))
             .fold(true, |inside, ((&a, &u), (&lo, &hi))| {
-                let reach = a + dt * u;
+                let reach = a + 2.0 * dt * u;
                 inside & (a < hi) & (a > lo) & (reach < hi) & (reach > lo)
             })
     }
@@ -453,10 +455,7 @@ impl Plant {
 
     /// Keeps the state on its manifold after a step: unit quaternion, actuators in range.
     pub fn project(&self, x: &mut [f64]) {
-        let q_norm = x[QUAT..QUAT + 4].iter().map(|v| v * v).sum::<f64>().sqrt();
-        for q in &mut x[QUAT..QUAT + 4] {
-            *q /= q_norm;
-        }
+        self.normalise_quaternion(x);
         let n_act = self.n_actuators();
         let act = &mut x[ACT..ACT + n_act];
         let (lower, upper) = (&self.lower[..n_act], &self.upper[..n_act]);
@@ -470,6 +469,15 @@ impl Plant {
             } else {
                 v
             };
+        }
+    }
+
+    /// The attitude part of `project`: for a step after which the actuators are known to
+    /// be inside their limits (`rates_stay_inside`).
+    pub fn normalise_quaternion(&self, x: &mut [f64]) {
+        let q_norm = x[QUAT..QUAT + 4].iter().map(|v| v * v).sum::<f64>().sqrt();
+        for q in &mut x[QUAT..QUAT + 4] {
+            *q /= q_norm;
         }
     }
 
@@ -620,6 +628,14 @@ mod tests {
                     plant.derivative_from_rates_ungated(&stage, &rates, &u, &mut dx_ungated);
                     assert_eq!(dx_gated, dx_ungated, "case {case}, stage {s}");
                 }
+                // The RK4 combination of four equal slopes ends inside: no clamp needed.
+                let mut end = x.clone();
+                for j in 0..n_act {
+                    end[ACT + j] += dt / 6.0 * (u[j] + 2.0 * (u[j] + u[j]) + u[j]);
+                }
+                let mut projected = end.clone();
+                plant.project(&mut projected);
+                assert_eq!(projected[ACT..], end[ACT..], "case {case}");
             } else {
                 outside += 1;
             }

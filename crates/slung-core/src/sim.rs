@@ -405,6 +405,11 @@ impl Simulation {
                         saturated.copy_from_slice(&s.allocation.saturated);
                     }
                 }
+            }
+            // Whether no RK4 stage of this step can reach an actuator limit: then the limit
+            // gate, the saturation check below and the projection's clamp are no-ops.
+            let inside = plant.rates_stay_inside(&x[ACT..], &u, dt);
+            if sampled && !inside {
                 for j in 0..n_act {
                     if plant.actuator_rate(j, x[ACT + j], u[j]) != u[j] {
                         saturated[j] = true;
@@ -435,7 +440,6 @@ impl Simulation {
                 break;
             }
 
-            let inside = plant.rates_stay_inside(&x[ACT..], &u, dt);
             let derivative = if inside {
                 Plant::derivative_from_rates_ungated
             } else {
@@ -461,7 +465,11 @@ impl Simulation {
                     m.state_derivative(ts, xp, &r, xc, &mut dx[n_plant..]);
                 }
             });
-            plant.project(&mut x);
+            if inside {
+                plant.normalise_quaternion(&mut x);
+            } else {
+                plant.project(&mut x);
+            }
             step += 1;
             if let Err(e) = self.check(step as f64 * dt, &x) {
                 failure = Some(e);
