@@ -300,14 +300,15 @@ impl Plant {
     }
 
     /// As `rates`, taking the rotor wrench from `memo` when the actuators are unchanged.
-    #[inline]
+    #[inline(always)]
     pub fn rates_memo(&self, x: &[f64], dist: &Disturbance, memo: &mut WrenchMemo) -> Rates {
         let wrench = memo.get(&self.rotors, &x[ACT..ACT + self.n_actuators()]);
         self.rates_with_wrench(x, wrench, dist)
     }
 
-    /// As `rates`, with the rotor wrench at `x` already known.
-    #[inline]
+    /// As `rates`, with the rotor wrench at `x` already known. Inlined into each caller,
+    /// so that the RK4 stages, which use neither, skip the payload acceleration and tension.
+    #[inline(always)]
     fn rates_with_wrench(&self, x: &[f64], wrench: Wrench, dist: &Disturbance) -> Rates {
         let vehicle = &self.params.vehicle;
         let payload = &self.params.payload;
