@@ -8,7 +8,8 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use slung_core::control::{
-    AdaptiveConfig, AdaptiveTarget, Allocator, ChainGains, Mssc, MsscConfig, Waypoints,
+    evaluate_chains, AdaptiveConfig, AdaptiveTarget, Allocator, ChainGains, ChainInput, Mssc,
+    MsscConfig, Waypoints,
 };
 use slung_core::plant::{ACT, RATE, VEL};
 use slung_core::schedule::Schedule;
@@ -472,6 +473,82 @@ fn chain_matches_an_independent_implementation_of_the_spec() {
         clipped_a > 2000 && clipped_a < 18000,
         "z3d limited {clipped_a} times"
     );
+}
+
+/// The six channels evaluated together, level by level (as a control sample does), give
+/// each channel's `evaluate` bit for bit, with different gains, limits and inputs per
+/// channel and the commanded rate left out on request.
+#[test]
+fn chains_evaluated_together_equal_each_alone() {
+    let mut rng = Rng(0xC4A1);
+    for _ in 0..2000 {
+        let gains: [ChainGains; 6] = std::array::from_fn(|_| ChainGains {
+            q: [
+                rng.range(0.5, 0.99),
+                rng.range(0.5, 0.99),
+                rng.range(0.5, 0.99),
+            ],
+            gamma: rng.range(0.8, 0.99),
+            k: [
+                rng.range(0.5, 10.0),
+                rng.range(1.0, 20.0),
+                rng.range(5.0, 80.0),
+            ],
+            switching_gain: rng.range(0.0, 3.0),
+            boundary_layer: rng.range(0.01, 0.1),
+            z2d_max: rng.range(0.05, 2.0),
+            z3d_max: if rng.unit() < 0.5 {
+                f64::INFINITY
+            } else {
+                rng.range(0.05, 3.0)
+            },
+        });
+        let inputs: [ChainInput; 6] = std::array::from_fn(|_| ChainInput {
+            z: [rng.error(), rng.error(), rng.error()],
+            nu: [
+                rng.range(0.0, 1.0),
+                rng.range(0.0, 1.0),
+                rng.range(0.0, 1.0),
+            ],
+            z2d_offset: rng.range(-1.0, 1.0),
+            switching_gain: rng.range(0.0, 3.0),
+        });
+        let refs: [&ChainGains; 6] = std::array::from_fn(|c| &gains[c]);
+        let together = evaluate_chains(refs, &inputs, true);
+        let without_w = evaluate_chains(refs, &inputs, false);
+        for c in 0..6 {
+            let i = &inputs[c];
+            let alone = gains[c].evaluate(i.z, i.nu, i.z2d_offset, i.switching_gain);
+            let bits = |o: &slung_core::control::ChainOutput| {
+                [o.s[0], o.s[1], o.s[2], o.z2d, o.z3d, o.w].map(f64::to_bits)
+            };
+            assert_eq!(bits(&together[c]), bits(&alone), "channel {c}: {i:?}");
+            assert_eq!(bits(&without_w[c])[..5], bits(&alone)[..5]);
+            assert!(without_w[c].w.is_nan());
+        }
+    }
+}
+
+/// The adaptive law's first RK4 stage reuses the control sample's chains: the gains' rates
+/// from them equal those the law computes afresh at that state.
+#[test]
+fn adaptive_rates_from_the_sample_equal_the_direct_ones() {
+    let plant = Plant::new(PlantParams::default()).unwrap();
+    let x = off_trim_state(&plant);
+    let rates = plant.rates(&x, &Disturbance::default());
+    let mut m = Mssc::new(adaptive(), &hold_at(TARGET), &plant).unwrap();
+    let mut rng = Rng(42);
+    let states: Vec<f64> = (0..m.n_states()).map(|_| rng.range(0.0, 0.4)).collect();
+    for t in [0.0, 0.5, 3.0] {
+        // As in a run: the sample (which also sets the hold the law's cap gate uses) first.
+        let chains = m.sample(t, &x, &rates, &states, &plant, 1e-3).chains;
+        let mut direct = vec![0.0; m.n_states()];
+        m.state_derivative(t, &x, &rates, &states, &mut direct);
+        let mut reused = vec![0.0; m.n_states()];
+        m.adaptation_rates(&chains, &states, &mut reused);
+        assert_eq!(reused, direct, "t = {t}");
+        assert!(direct.iter().any(|v| *v != 0.0));
+    }
 }
 
 // ---------------------------------------------------------------------------------------
