@@ -65,7 +65,7 @@ struct CableKinematics {
 }
 
 impl CableKinematics {
-    #[inline]
+    #[inline(always)]
     fn new(theta: [f64; 2], theta_dot: [f64; 2]) -> Self {
         // libm, not the small-angle kernels: those differ from it in the last bit now and
         // then, and the documented failure runs of the paper preset are chaotic enough to
@@ -384,6 +384,7 @@ impl Plant {
     /// the actuator state `act`: then no RK4 stage of that step needs the limit gate
     /// (`derivative_from_rates_ungated` gives the same derivative for less), and the step
     /// ends inside the limits (the projection needs no clamp).
+    #[inline(always)]
     pub fn rates_stay_inside(&self, act: &[f64], u: &[f64], dt: f64) -> bool {
         let n_act = self.n_actuators();
         let (lower, upper) = (&self.lower[..n_act], &self.upper[..n_act]);
@@ -400,12 +401,14 @@ impl Plant {
     }
 
     /// Writes the plant-state derivative into `dx[..n_states]` from precomputed `rates`.
+    #[inline]
     pub fn derivative_from_rates(&self, x: &[f64], rates: &Rates, u: &[f64], dx: &mut [f64]) {
         self.write_derivative(x, rates, u, true, dx);
     }
 
     /// As `derivative_from_rates` without the actuator-limit gate: for stages of a step
     /// for which `rates_stay_inside` holds.
+    #[inline]
     pub fn derivative_from_rates_ungated(
         &self,
         x: &[f64],
@@ -416,7 +419,7 @@ impl Plant {
         self.write_derivative(x, rates, u, false, dx);
     }
 
-    #[inline]
+    #[inline(always)]
     fn write_derivative(&self, x: &[f64], rates: &Rates, u: &[f64], gate: bool, dx: &mut [f64]) {
         let n_act = self.n_actuators();
         // Fixed-length views, so that the constant indices below need no bounds checks.

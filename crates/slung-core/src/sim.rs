@@ -158,7 +158,7 @@ pub struct DisturbanceSchedules {
 }
 
 impl DisturbanceSchedules {
-    #[inline]
+    #[inline(always)]
     fn at(&self, t: f64) -> Disturbance {
         let pick = |s: &Schedule| {
             s.at(t)
@@ -440,12 +440,14 @@ impl Simulation {
                 break;
             }
 
-            let derivative = if inside {
-                Plant::derivative_from_rates_ungated
-            } else {
-                Plant::derivative_from_rates
+            let derivative = |xs: &[f64], r: &Rates, dx: &mut [f64]| {
+                if inside {
+                    plant.derivative_from_rates_ungated(xs, r, &u, dx);
+                } else {
+                    plant.derivative_from_rates(xs, r, &u, dx);
+                }
             };
-            derivative(plant, &x, &rates, &u, &mut k1);
+            derivative(&x, &rates, &mut k1);
             if let Controller::Mssc(m) = &self.controller {
                 let (xp, xc) = x.split_at(n_plant);
                 if sampled {
@@ -459,7 +461,7 @@ impl Simulation {
             rk4.step(t, dt, &mut x, &k1, |ts, xs, dx| {
                 let d = disturbance.at(ts);
                 let r = plant.rates_memo(xs, &d, &mut memo);
-                derivative(plant, xs, &r, &u, dx);
+                derivative(xs, &r, dx);
                 if let Controller::Mssc(m) = controller {
                     let (xp, xc) = xs.split_at(n_plant);
                     m.state_derivative(ts, xp, &r, xc, &mut dx[n_plant..]);
@@ -497,7 +499,32 @@ impl Simulation {
     }
 
     /// Run-time checks after a step: finite, bounded, away from the swing singularity.
+    #[inline(always)]
     fn check(&self, t: f64, x: &[f64]) -> Result<()> {
+        // Every test in one expression without early exit (it vectorises); only a failing
+        // state goes on to find what failed.
+        let settings = &self.settings;
+        let head = &x[..ACT];
+        let within = |range: std::ops::Range<usize>, bound: f64| {
+            head[range]
+                .iter()
+                .fold(true, |ok, v| ok & (v.abs() <= bound))
+        };
+        let healthy = x.iter().fold(true, |ok, v| ok & v.is_finite())
+            & within(POS..POS + 3, settings.max_position)
+            & within(RATE..RATE + 3, settings.max_body_rate)
+            & (head[SWING + 1].abs() <= settings.swing_limit);
+        if healthy {
+            Ok(())
+        } else {
+            self.diagnose(t, x)
+        }
+    }
+
+    /// What failed the run-time checks.
+    #[cold]
+    #[inline(never)]
+    fn diagnose(&self, t: f64, x: &[f64]) -> Result<()> {
         let n = self.plant.n_rotors();
         let name = |i: usize| match &self.controller {
             Controller::Mssc(m) if i >= self.plant.n_states() => {
@@ -508,16 +535,11 @@ impl Simulation {
         let beyond = |range: std::ops::Range<usize>, bound: f64| {
             range.into_iter().find(|&i| x[i].abs() > bound)
         };
-        // An OR over every value, without early exit, vectorises: a healthy state costs a
-        // few instructions; only a failing one is searched.
-        let any_non_finite = x.iter().fold(false, |bad, v| bad | !v.is_finite());
-        let offending = if any_non_finite {
-            x.iter().position(|v| !v.is_finite())
-        } else {
-            None
-        }
-        .or_else(|| beyond(POS..POS + 3, self.settings.max_position))
-        .or_else(|| beyond(RATE..RATE + 3, self.settings.max_body_rate));
+        let offending = x
+            .iter()
+            .position(|v| !v.is_finite())
+            .or_else(|| beyond(POS..POS + 3, self.settings.max_position))
+            .or_else(|| beyond(RATE..RATE + 3, self.settings.max_body_rate));
         if let Some(i) = offending {
             return Err(SlungError::Diverged {
                 time: t,
