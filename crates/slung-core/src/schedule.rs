@@ -64,12 +64,16 @@ impl Schedule {
     /// The row in force at time t, or None before the first switching time.
     #[inline]
     pub fn at(&self, t: f64) -> Option<&[f64]> {
-        let i = self.times.partition_point(|&ti| ti <= t);
-        if i == 0 {
-            None
-        } else {
-            Some(&self.values[i - 1])
+        match self.row_index(t) {
+            0 => None,
+            i => Some(&self.values[i - 1]),
         }
+    }
+
+    /// 0 before the first switching time, else 1 + the index of the row in force at t.
+    #[inline]
+    pub fn row_index(&self, t: f64) -> usize {
+        self.times.partition_point(|&ti| ti <= t)
     }
 
     /// Writes the value at time t into `out` (zeros before the first switching time).

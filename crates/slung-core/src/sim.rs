@@ -376,6 +376,8 @@ impl Simulation {
         let mut memo = WrenchMemo::new(n_act);
         let mut u = vec![0.0; n_act];
         let mut saturated = vec![false; n_act];
+        // Open loop: the schedule row held in `u`, and which of its rates were clipped.
+        let (mut held_row, mut rate_limited) = (None, vec![false; n_act]);
         let mut failure = None;
         let mut slack_time = None;
         let mut min_tension = f64::INFINITY;
@@ -392,12 +394,18 @@ impl Simulation {
                 next_control += self.control_every;
                 match &mut self.controller {
                     Controller::OpenLoop(schedule) => {
-                        schedule.fill(t, &mut u);
-                        for j in 0..n_act {
-                            let r = plant.actuator_rate_max(j);
-                            saturated[j] = u[j].abs() > r;
-                            u[j] = u[j].clamp(-r, r);
+                        // The clipped row and its flags change only when the row does.
+                        let row = schedule.row_index(t);
+                        if held_row != Some(row) {
+                            held_row = Some(row);
+                            schedule.fill(t, &mut u);
+                            for j in 0..n_act {
+                                let r = plant.actuator_rate_max(j);
+                                rate_limited[j] = u[j].abs() > r;
+                                u[j] = u[j].clamp(-r, r);
+                            }
                         }
+                        saturated.copy_from_slice(&rate_limited);
                     }
                     Controller::Mssc(m) => {
                         let s = m.sample(t, &x, &rates, &x[n_plant..], plant, hold);
