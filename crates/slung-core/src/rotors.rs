@@ -18,12 +18,13 @@ pub struct Wrench {
     pub torque: Vector3<f64>,
 }
 
-/// What the wrench needs of rotor i, kept together for the hot loop.
+/// Rotor i's placement and spin, kept together for the hot loop.
 #[derive(Debug, Clone, Copy)]
 struct RotorGeometry {
     cos_azimuth: f64,
     sin_azimuth: f64,
-    /// sigma_i k_c.
+    /// sigma_i k_c, sigma_i = +1, -1, ... the spin direction: the sign of the reaction
+    /// torque along the rotor axis.
     spin_k_c: f64,
 }
 
@@ -33,52 +34,40 @@ pub struct Rotors {
     n: usize,
     arm_length: f64,
     k_f: f64,
-    k_c: f64,
-    cos_azimuth: Vec<f64>,
-    sin_azimuth: Vec<f64>,
     /// Hub position O_i in the body frame [m] (paper eq 3).
     position: Vec<Vector3<f64>>,
-    /// Spin direction sigma_i = +1, -1, ...: sign of the reaction torque along the rotor axis.
-    spin: Vec<f64>,
     geometry: Vec<RotorGeometry>,
 }
 
 impl Rotors {
     pub fn new(vehicle: &VehicleParams) -> Self {
         let n = vehicle.n_rotors;
-        let azimuth: Vec<f64> = (0..n)
-            .map(|i| 2.0 * std::f64::consts::PI * i as f64 / n as f64)
-            .collect();
-        let cos_azimuth: Vec<f64> = azimuth.iter().map(|a| a.cos()).collect();
-        let sin_azimuth: Vec<f64> = azimuth.iter().map(|a| a.sin()).collect();
-        let position = (0..n)
+        let geometry: Vec<RotorGeometry> = (0..n)
             .map(|i| {
-                Vector3::new(
-                    vehicle.arm_length * cos_azimuth[i],
-                    vehicle.arm_length * sin_azimuth[i],
-                    0.0,
-                )
+                let azimuth = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+                let spin = if i % 2 == 0 { 1.0 } else { -1.0 };
+                RotorGeometry {
+                    cos_azimuth: azimuth.cos(),
+                    sin_azimuth: azimuth.sin(),
+                    spin_k_c: spin * vehicle.k_c,
+                }
             })
             .collect();
-        let spin: Vec<f64> = (0..n)
-            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
-            .collect();
-        let geometry = (0..n)
-            .map(|i| RotorGeometry {
-                cos_azimuth: cos_azimuth[i],
-                sin_azimuth: sin_azimuth[i],
-                spin_k_c: spin[i] * vehicle.k_c,
+        let position = geometry
+            .iter()
+            .map(|g| {
+                Vector3::new(
+                    vehicle.arm_length * g.cos_azimuth,
+                    vehicle.arm_length * g.sin_azimuth,
+                    0.0,
+                )
             })
             .collect();
         Rotors {
             n,
             arm_length: vehicle.arm_length,
             k_f: vehicle.k_f,
-            k_c: vehicle.k_c,
-            cos_azimuth,
-            sin_azimuth,
             position,
-            spin,
             geometry,
         }
     }
@@ -86,7 +75,8 @@ impl Rotors {
     /// `Rz(azimuth_i) v`.
     #[inline]
     fn to_body(&self, i: usize, v: [f64; 3]) -> Vector3<f64> {
-        let (c, s) = (self.cos_azimuth[i], self.sin_azimuth[i]);
+        let g = &self.geometry[i];
+        let (c, s) = (g.cos_azimuth, g.sin_azimuth);
         Vector3::new(c * v[0] - s * v[1], s * v[0] + c * v[1], v[2])
     }
 
@@ -102,7 +92,7 @@ impl Rotors {
     #[inline]
     fn unit_wrench(&self, i: usize, axis: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         let force = axis * self.k_f;
-        let torque = self.position[i].cross(&force) - axis * (self.spin[i] * self.k_c);
+        let torque = self.position[i].cross(&force) - axis * self.geometry[i].spin_k_c;
         (force, torque)
     }
 
