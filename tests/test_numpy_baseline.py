@@ -137,17 +137,31 @@ def test_waypoints_and_disturbance_schedules_agree():
     assert all(v <= TOL for v in err.values()), err
 
 
+def _speed_error_by_time(rust: dict[str, np.ndarray], other: dict[str, np.ndarray]) -> np.ndarray:
+    n = N_ROTORS
+    speed, speed_rust = other["actuators"][:, 2 * n :], rust["actuators"][:, 2 * n :]
+    return (np.abs(speed - speed_rust) / speed_rust).max(axis=1)
+
+
 def test_residual_difference_is_the_loops_own_sensitivity(held):
     """With the input held for 2 ms, the z channel's s3 crosses zero near t = 0.39 s, where
-    sig^Q3 has an infinite slope: the sampled loop amplifies a one-ulp change ~1e6-fold
-    (rotor speeds ~1e-9 relative). Rust against itself, with the initial roll moved by one
-    ulp, differs by as much as the baseline does: the residual is not a modelling mismatch."""
-    config, err = held
-    reference = _core.simulate(config)["fields"]
+    sig^Q3 has an infinite slope: the sampled loop amplifies a last-bit change ~1e6-fold
+    (rotor speeds ~1e-9 relative). The baseline agrees to ~1e-15 until s3 nears zero and
+    its difference jumps at the crossing, just where Rust against itself, with the initial
+    roll moved by one ulp, jumps too: the residual is round-off amplified there (numpy's
+    pow and slung's own differ in the last bit or two, see docs/performance.md), not a
+    modelling mismatch, which would grow from the start."""
+    config, _ = held
+    rust = _core.simulate(config)["fields"]
+    time = rust["time"]
+    baseline = _speed_error_by_time(rust, nb.simulate_baseline(config))
     config = {**config, "initial": {**config["initial"]}}
     config["initial"]["euler"] = list(config["initial"]["euler"])
     config["initial"]["euler"][0] = float(np.nextafter(config["initial"]["euler"][0], 1.0))
-    nudged = _core.simulate(config)["fields"]
-    own = errors(reference, nudged)
-    assert own["rotor_speed_rel"] > 1e-11  # the amplification is real ...
-    assert err["rotor_speed_rel"] < 10.0 * own["rotor_speed_rel"]  # ... and all there is
+    own = _speed_error_by_time(rust, _core.simulate(config)["fields"])
+    crossing = (time >= 0.38) & (time <= 0.40)
+    assert baseline[time < 0.3].max() < 1e-13
+    assert own.max() > 1e-11  # the amplification is real ...
+    for error in (baseline, own):  # ... and both jump where s3 crosses zero
+        assert time[np.argmax(error)] == pytest.approx(0.39, abs=0.01)
+        assert error[crossing].max() > 100.0 * error[time < 0.3].max()

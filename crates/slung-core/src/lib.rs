@@ -7,6 +7,7 @@ pub mod error;
 pub mod math;
 pub mod params;
 pub mod plant;
+pub mod power;
 pub mod rotors;
 
 pub use error::{Result, SlungError};

@@ -2,16 +2,6 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-/// `sig^a(z) = sign(z) |z|^a` (SPEC §1): the signed power used by every controller term.
-#[inline]
-pub fn sig(z: f64, a: f64) -> f64 {
-    if z == 0.0 {
-        0.0
-    } else {
-        z.signum() * z.abs().powf(a)
-    }
-}
-
 /// Saturation `sat(z) = clamp(z, -1, 1)`: the boundary-layer switching function.
 #[inline]
 pub fn sat(z: f64) -> f64 {
@@ -130,13 +120,6 @@ pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn sig_is_odd_and_a_power() {
-        assert_eq!(sig(0.0, 0.3), 0.0);
-        assert!((sig(-8.0, 1.0 / 3.0) + 2.0).abs() < 1e-12);
-        assert!((sig(4.0, 0.5) - 2.0).abs() < 1e-12);
-    }
 
     #[test]
     fn small_angle_sin_cos_is_within_one_ulp_of_libm() {

@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use crate::error::{length, Result, SlungError};
-use crate::math::{quat_from_euler, rotation_from_quat};
+use crate::math::{quat_from_euler, rotation_from_quat, sin_cos_small};
 use crate::params::PlantParams;
 use crate::rotors::{Rotors, Wrench};
 
@@ -67,11 +67,9 @@ struct CableKinematics {
 impl CableKinematics {
     #[inline(always)]
     fn new(theta: [f64; 2], theta_dot: [f64; 2]) -> Self {
-        // libm, not the small-angle kernels: those differ from it in the last bit now and
-        // then, and the documented failure runs of the paper preset are chaotic enough to
-        // move by seconds with such round-off.
-        let (sx, cx) = theta[0].sin_cos();
-        let (sy, cy) = theta[1].sin_cos();
+        // Swings are mostly below 45 deg: the kernels serve them, libm the rest.
+        let (sx, cx) = sin_cos_small(theta[0]);
+        let (sy, cy) = sin_cos_small(theta[1]);
         let (wx, wy) = (theta_dot[0], theta_dot[1]);
         let r = Vector3::new(-sy, sx * cy, -cx * cy);
         let jx = Vector3::new(0.0, cx * cy, sx * cy);

@@ -8,8 +8,8 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use slung_core::control::{
-    evaluate_chains, AdaptiveConfig, AdaptiveTarget, Allocator, ChainGains, ChainInput, Mssc,
-    MsscConfig, Waypoints,
+    evaluate_chains, AdaptiveConfig, AdaptiveTarget, Allocator, ChainGains, ChainInput,
+    ChainOutput, ChainPowers, Mssc, MsscConfig, Waypoints,
 };
 use slung_core::plant::{ACT, RATE, VEL};
 use slung_core::schedule::Schedule;
@@ -310,7 +310,18 @@ fn allocation_meets_the_demand_and_the_null_space_term_changes_nothing_of_bu() {
 // ---------------------------------------------------------------------------------------
 // 2. chain formulas
 
-/// SPEC §5's pseudo-code, written out again with `f64::powf` and `signum`.
+/// A value of the spec's chain and the scale its round-off is relative to: the sum of the
+/// magnitudes of the terms it adds up (the levels add terms of opposite sign, so a value
+/// can be far smaller than its terms).
+#[derive(Debug, Clone, Copy)]
+struct Reference {
+    value: f64,
+    scale: f64,
+}
+
+/// SPEC §5's pseudo-code, written out again with `f64::powf` and `signum`, each level fed
+/// the previous level's output of the chain under test (`got`), so that every level is
+/// compared with its own arithmetic only: s1, s2, s3, z2d, z3d, w.
 #[allow(clippy::too_many_arguments)]
 fn chain_by_the_spec(
     q: [f64; 3],
@@ -323,23 +334,48 @@ fn chain_by_the_spec(
     a_max: f64,
     offset: f64,
     z: [f64; 3],
-) -> ([f64; 3], f64, f64, f64) {
+    got: &ChainOutput,
+) -> [Reference; 6] {
     let sig = |x: f64, a: f64| x.signum() * x.abs().powf(a);
     let limit = |x: f64, m: f64| if x.abs() > m { m * x.signum() } else { x };
+    let sum = |terms: &[f64]| Reference {
+        value: terms.iter().sum(),
+        scale: terms.iter().map(|t| t.abs()).sum(),
+    };
+    let limited = |r: Reference, m: f64| Reference {
+        value: limit(r.value, m),
+        scale: r.scale,
+    };
+    let finite = |level: usize| (1.0 + q[level]) * gamma - 1.0;
     let s1 = sig(z[0], 1.0 / q[0]);
-    let z2d = limit(
-        -k[0] * sig(s1, q[0]) - nu[0] * sig(s1, (1.0 + q[0]) * gamma - 1.0) + offset,
-        v_max,
-    );
-    let s2 = sig(z[1], 1.0 / q[1]) - sig(z2d, 1.0 / q[1]);
-    let z3d = limit(
-        -k[1] * sig(s2, q[1]) - nu[1] * sig(s2, (1.0 + q[1]) * gamma - 1.0),
+    // Literally, unless s1 underflowed to 0 or a subnormal (|z1| ~ 1e-300): then only the
+    // identities sig^(Q1)(s1) = z1 and sig^(e)(s1) = sig^(e/Q1)(z1) keep double precision.
+    let (linear, finite_1) = if s1.abs() < f64::MIN_POSITIVE && z[0] != 0.0 {
+        (z[0], sig(z[0], finite(0) / q[0]))
+    } else {
+        (sig(s1, q[0]), sig(s1, finite(0)))
+    };
+    let z2d = limited(sum(&[-k[0] * linear, -nu[0] * finite_1, offset]), v_max);
+    let s2 = sum(&[sig(z[1], 1.0 / q[1]), -sig(got.z2d, 1.0 / q[1])]);
+    let z3d = limited(
+        sum(&[
+            -k[1] * sig(got.s[1], q[1]),
+            -nu[1] * sig(got.s[1], finite(1)),
+        ]),
         a_max,
     );
-    let s3 = sig(z[2], 1.0 / q[2]) - sig(z3d, 1.0 / q[2]);
-    let sat = (s3 / phi).clamp(-1.0, 1.0);
-    let w = -k[2] * sig(s3, q[2]) - nu[2] * sig(s3, (1.0 + q[2]) * gamma - 1.0) - d * sat;
-    ([s1, s2, s3], z2d, z3d, w)
+    let s3 = sum(&[sig(z[2], 1.0 / q[2]), -sig(got.z3d, 1.0 / q[2])]);
+    let s3_got = got.s[2];
+    let w = sum(&[
+        -k[2] * sig(s3_got, q[2]),
+        -nu[2] * sig(s3_got, finite(2)),
+        -d * (s3_got / phi).clamp(-1.0, 1.0),
+    ]);
+    let exact = |value: f64| Reference {
+        value,
+        scale: value.abs(),
+    };
+    [exact(s1), s2, s3, z2d, z3d, w]
 }
 
 /// splitmix64: a small deterministic generator (no dev-dependency needed).
@@ -374,11 +410,11 @@ impl Rng {
     }
 }
 
-/// Relative agreement to 1e-12: a transcription of the same formula differs only by the
-/// rounding of a few operations (~1e-16 each); a wrong exponent, sign, gain or limit
-/// differs at O(1).
-fn agree(a: f64, b: f64) -> bool {
-    a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+/// Agreement to 1e-12 of the value's scale: a transcription of the same formula differs
+/// only by the rounding of a few operations (~1e-16 each); a wrong exponent, sign, gain or
+/// limit differs at O(1).
+fn agree(got: f64, reference: Reference) -> bool {
+    got == reference.value || (got - reference.value).abs() <= 1e-12 * reference.scale
 }
 
 #[test]
@@ -447,20 +483,22 @@ fn chain_matches_an_independent_implementation_of_the_spec() {
             };
             let z = [rng.error(), rng.error(), rng.error()];
             let got = gains.evaluate(z, nu, offset, d);
-            let (s, z2d, z3d, w) =
-                chain_by_the_spec(q, gamma, k, nu, d, phi, v_max, a_max, offset, z);
-            let ok = (0..3).all(|i| agree(got.s[i], s[i]))
+            let spec = chain_by_the_spec(q, gamma, k, nu, d, phi, v_max, a_max, offset, z, &got);
+            let [s1, s2, s3, z2d, z3d, w] = spec;
+            let ok = agree(got.s[0], s1)
+                && agree(got.s[1], s2)
+                && agree(got.s[2], s3)
                 && agree(got.z2d, z2d)
                 && agree(got.z3d, z3d)
                 && agree(got.w, w);
             assert!(
                 ok,
                 "z = {z:?}, nu = {nu:?}, offset = {offset}, gains = {gains:?}:\n \
-                 got {got:?}\n spec s = {s:?}, z2d = {z2d}, z3d = {z3d}, w = {w}"
+                 got {got:?}\n spec (s1, s2, s3, z2d, z3d, w) = {spec:?}"
             );
             cases += 1;
-            clipped_v += usize::from(limited && z2d.abs() == v_max);
-            clipped_a += usize::from(limited && z3d.abs() == a_max);
+            clipped_v += usize::from(limited && z2d.value.abs() == v_max);
+            clipped_a += usize::from(limited && z3d.value.abs() == a_max);
         }
     }
     println!("chain: {cases} cases, z2d limited in {clipped_v}, z3d limited in {clipped_a}");
@@ -514,8 +552,9 @@ fn chains_evaluated_together_equal_each_alone() {
             switching_gain: rng.range(0.0, 3.0),
         });
         let refs: [&ChainGains; 6] = std::array::from_fn(|c| &gains[c]);
-        let together = evaluate_chains(refs, &inputs, true);
-        let without_w = evaluate_chains(refs, &inputs, false);
+        let powers = ChainPowers::new(refs);
+        let together = evaluate_chains(refs, &powers, &inputs, true);
+        let without_w = evaluate_chains(refs, &powers, &inputs, false);
         for c in 0..6 {
             let i = &inputs[c];
             let alone = gains[c].evaluate(i.z, i.nu, i.z2d_offset, i.switching_gain);

@@ -6,7 +6,7 @@ mod chain;
 mod mssc;
 
 pub use allocation::{Allocation, Allocator};
-pub use chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput};
+pub use chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 pub use mssc::{ControlSample, Mssc, Reference, Waypoints, CHANNELS};
 
 use serde::{Deserialize, Serialize};

@@ -4,7 +4,7 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::allocation::{Allocator, InputMatrix};
-use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput};
+use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 use super::{AdaptiveForm, AdaptiveTarget, MassModel, MsscConfig};
 use crate::error::{length, Result, SlungError};
 use crate::math::{log_so3, rotation_from_euler};
@@ -112,6 +112,8 @@ pub struct Mssc {
     pub config: MsscConfig,
     translation: ChainGains,
     rotation: ChainGains,
+    /// The six chains' exponents, from `translation` (x, y, z) and `rotation`.
+    powers: ChainPowers<CHANNELS>,
     reference: Reference,
     allocator: Allocator,
     jacobian: WrenchJacobian,
@@ -173,9 +175,12 @@ impl Mssc {
             z3d_max: f64::INFINITY,
             ..translation
         };
+        let (t, r) = (&translation, &rotation);
+        let powers = ChainPowers::new([t, t, t, r, r, r]);
         Ok(Mssc {
             translation,
             rotation,
+            powers,
             reference: Reference::new(waypoints)?,
             allocator: Allocator::new(weight),
             jacobian: vec![[0.0; 6]; n_act],
@@ -288,6 +293,7 @@ impl Mssc {
         let (t_gains, r_gains) = (&self.translation, &self.rotation);
         evaluate_chains(
             [t_gains, t_gains, t_gains, r_gains, r_gains, r_gains],
+            &self.powers,
             &inputs,
             with_w,
         )
