@@ -568,6 +568,44 @@ fn chains_evaluated_together_equal_each_alone() {
     }
 }
 
+/// The adaptive law's driving terms are |s_i|^((1+Q_i)γ) (paper eq 60) of each channel's
+/// own sliding variables, with each channel's own powers: libm's to 4 ulp.
+#[test]
+fn adaptation_drives_are_the_laws_powers() {
+    let mut rng = Rng(0xD41E);
+    let gains: [ChainGains; 6] = std::array::from_fn(|_| ChainGains {
+        q: [
+            rng.range(0.5, 0.99),
+            rng.range(0.5, 0.99),
+            rng.range(0.5, 0.99),
+        ],
+        gamma: rng.range(0.8, 0.99),
+        k: [2.0, 6.0, 50.0],
+        switching_gain: 1.0,
+        boundary_layer: 0.05,
+        z2d_max: 1.0,
+        z3d_max: 1.5,
+    });
+    let refs: [&ChainGains; 6] = std::array::from_fn(|c| &gains[c]);
+    let powers = ChainPowers::new(refs);
+    for _ in 0..1000 {
+        let chains: [ChainOutput; 6] = std::array::from_fn(|_| ChainOutput {
+            s: [rng.error(), rng.error(), rng.error()],
+            ..ChainOutput::default()
+        });
+        let drives = powers.adaptation_drives(&chains);
+        for (c, (chain, g)) in chains.iter().zip(&gains).enumerate() {
+            for (level, &got) in drives[c].iter().enumerate() {
+                let expected = chain.s[level].abs().powf((1.0 + g.q[level]) * g.gamma);
+                assert!(
+                    got == expected || (got - expected).abs() <= 4.0 * f64::EPSILON * expected,
+                    "channel {c} level {level}: {got} vs {expected}"
+                );
+            }
+        }
+    }
+}
+
 /// The adaptive law's first RK4 stage reuses the control sample's chains: the gains' rates
 /// from them equal those the law computes afresh at that state.
 #[test]

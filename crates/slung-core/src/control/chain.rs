@@ -55,6 +55,8 @@ pub struct ChainPowers<const N: usize> {
     /// ((1+Q_1)γ − 1)/Q_1, (1+Q_2)γ − 1, (1+Q_3)γ − 1: the finite-time terms, level 1's
     /// applied to z1 (see `evaluate_chains`).
     finite_time: [Exponents<N>; 3],
+    /// (1+Q_i)γ: the adaptive law's driving terms |s_i|^((1+Q_i)γ) (paper eq 60).
+    adaptation: [Exponents<N>; 3],
 }
 
 impl<const N: usize> ChainPowers<N> {
@@ -73,7 +75,20 @@ impl<const N: usize> ChainPowers<N> {
             inverse: from_fn(|level| Exponents::new(from_fn(|c| 1.0 / gains[c].q[level]))),
             linear: from_fn(|l| Exponents::new(from_fn(|c| gains[c].q[l + 1]))),
             finite_time: from_fn(|level| Exponents::new(from_fn(|c| finite_time(c, level)))),
+            adaptation: from_fn(|level| {
+                Exponents::new(from_fn(|c| (1.0 + gains[c].q[level]) * gains[c].gamma))
+            }),
         }
+    }
+
+    /// The adaptive law's driving terms |s_i|^((1+Q_i)γ) (paper eq 60) of each channel's
+    /// chain, `[channel][level]`.
+    pub fn adaptation_drives(&self, chains: &[ChainOutput; N]) -> [[f64; 3]; N] {
+        use std::array::from_fn;
+        let drives: [[f64; N]; 3] = from_fn(|level| {
+            SignedLog::new(from_fn(|c| chains[c].s[level].abs())).sig(&self.adaptation[level])
+        });
+        from_fn(|c| from_fn(|level| drives[level][c]))
     }
 }
 
@@ -93,6 +108,7 @@ pub fn evaluate_chains<const N: usize>(
         inverse,
         linear,
         finite_time,
+        ..
     } = powers;
     // Level 1 from z1 directly: sig^(Q1)(s1) = z1 and sig^(e)(s1) = sig^(e/Q1)(z1), so one
     // logarithm gives s1 and the finite-time term, and the linear term is exact.
@@ -160,11 +176,5 @@ impl ChainGains {
             switching_gain,
         };
         evaluate_chains([self], &ChainPowers::new([self]), &[input], true)[0]
-    }
-
-    /// Exponent of the adaptive law's driving term |s_i|^((1+Q_i) gamma) (paper eq 60).
-    #[inline]
-    pub fn adaptation_power(&self, level: usize) -> f64 {
-        (1.0 + self.q[level]) * self.gamma
     }
 }

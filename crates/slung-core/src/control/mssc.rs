@@ -340,18 +340,14 @@ impl Mssc {
                 rate
             }
         };
+        let drives = self.powers.adaptation_drives(chains);
         for (c, chain) in chains.iter().enumerate() {
             for level in 0..3 {
                 let i = 3 * c + level;
                 out[i] = if a.target == AdaptiveTarget::SwitchingGain {
                     0.0
                 } else {
-                    let gains = if c < 3 {
-                        &self.translation
-                    } else {
-                        &self.rotation
-                    };
-                    let drive = chain.s[level].abs().powf(gains.adaptation_power(level));
+                    let drive = drives[c][level];
                     gated(
                         states[i],
                         a.rate[level] * drive - a.leakage * states[i],
