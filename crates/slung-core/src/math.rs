@@ -16,6 +16,29 @@ pub fn sin_cos_small(x: f64) -> (f64, f64) {
     if x.abs() > std::f64::consts::FRAC_PI_4 {
         return x.sin_cos();
     }
+    sin_cos_kernel(x)
+}
+
+/// `sin_cos_small` of N values side by side (they vectorise), each lane bit for bit the
+/// single value's.
+#[inline(always)]
+pub fn sin_cos_small_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    let (mut sin, mut cos) = ([0.0; N], [0.0; N]);
+    let mut all_small = true;
+    for i in 0..N {
+        (sin[i], cos[i]) = sin_cos_kernel(x[i]);
+        all_small &= x[i].abs() <= std::f64::consts::FRAC_PI_4;
+    }
+    if !all_small {
+        for i in 0..N {
+            (sin[i], cos[i]) = sin_cos_small(x[i]);
+        }
+    }
+    (sin, cos)
+}
+
+#[inline(always)]
+fn sin_cos_kernel(x: f64) -> (f64, f64) {
     const S1: f64 = -0.16666666666666632;
     const S2: f64 = 0.00833333333332249;
     const S3: f64 = -0.0001984126982985795;
@@ -134,6 +157,23 @@ mod tests {
             }
         }
         assert!(worst <= 1.0, "worst error {worst} ulp");
+    }
+
+    #[test]
+    fn sin_cos_lanes_equal_the_single_values_bit_for_bit() {
+        let groups = [
+            [0.1, -0.3, 0.7, 0.0, -0.0, 1e-300, 0.78, -0.5],
+            // One lane beyond pi/4 sends the group through libm's fallback, lane by lane.
+            [0.1, -0.3, 2.5, 0.0, -7.0, 1e-300, 0.78, f64::NAN],
+        ];
+        for x in groups {
+            let (sin, cos) = sin_cos_small_lanes(x);
+            for i in 0..x.len() {
+                let (s, c) = sin_cos_small(x[i]);
+                assert_eq!(sin[i].to_bits(), s.to_bits(), "sin {}", x[i]);
+                assert_eq!(cos[i].to_bits(), c.to_bits(), "cos {}", x[i]);
+            }
+        }
     }
 
     #[test]

@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use crate::error::{length, Result, SlungError};
-use crate::math::{quat_from_euler, rotation_from_quat, sin_cos_small};
+use crate::math::{quat_from_euler, rotation_from_quat, sin_cos_small_lanes};
 use crate::params::PlantParams;
 use crate::rotors::{Rotors, Wrench};
 
@@ -68,8 +68,7 @@ impl CableKinematics {
     #[inline(always)]
     fn new(theta: [f64; 2], theta_dot: [f64; 2]) -> Self {
         // Swings are mostly below 45 deg: the kernels serve them, libm the rest.
-        let (sx, cx) = sin_cos_small(theta[0]);
-        let (sy, cy) = sin_cos_small(theta[1]);
+        let ([sx, sy], [cx, cy]) = sin_cos_small_lanes(theta);
         let (wx, wy) = (theta_dot[0], theta_dot[1]);
         let r = Vector3::new(-sy, sx * cy, -cx * cy);
         let jx = Vector3::new(0.0, cx * cy, sx * cy);

@@ -2,7 +2,11 @@
 
 use nalgebra::Vector3;
 
-use crate::math::sin_cos_small;
+use crate::math::{sin_cos_small, sin_cos_small_lanes};
+
+/// Rotors whose tilt sines and cosines are computed together (two vector registers' worth
+/// of alpha and beta each).
+const TILT_LANES: usize = 4;
 use crate::params::VehicleParams;
 
 /// The 6 x 3n Jacobian of the body wrench (F_b; tau_b) with respect to the actuator
@@ -34,8 +38,6 @@ pub struct Rotors {
     n: usize,
     arm_length: f64,
     k_f: f64,
-    /// Hub position O_i in the body frame [m] (paper eq 3).
-    position: Vec<Vector3<f64>>,
     geometry: Vec<RotorGeometry>,
 }
 
@@ -53,21 +55,10 @@ impl Rotors {
                 }
             })
             .collect();
-        let position = geometry
-            .iter()
-            .map(|g| {
-                Vector3::new(
-                    vehicle.arm_length * g.cos_azimuth,
-                    vehicle.arm_length * g.sin_azimuth,
-                    0.0,
-                )
-            })
-            .collect();
         Rotors {
             n,
             arm_length: vehicle.arm_length,
             k_f: vehicle.k_f,
-            position,
             geometry,
         }
     }
@@ -88,27 +79,14 @@ impl Rotors {
         self.to_body(i, [sb, -sa * cb, ca * cb])
     }
 
-    /// Per-rotor wrench per unit omega^2: (k_f n_i, k_f O_i x n_i - sigma_i k_c n_i).
-    #[inline]
-    fn unit_wrench(&self, i: usize, axis: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-        let force = axis * self.k_f;
-        let torque = self.position[i].cross(&force) - axis * self.geometry[i].spin_k_c;
-        (force, torque)
-    }
-
     /// Body force F_b [N] and torque tau_b [N m] (SPEC §2; paper eqs 9-10 with spin sign).
     /// `act` is the actuator state (alpha_1..n, beta_1..n, omega_1..n).
     pub fn wrench(&self, act: &[f64]) -> Wrench {
-        let n = self.n;
-        let (alpha, rest) = act[..3 * n].split_at(n);
-        let (beta, omega) = rest.split_at(n);
         let k_f_l = self.k_f * self.arm_length;
         let mut force = [0.0; 3];
         let mut torque = [0.0; 3];
-        let rotors = alpha.iter().zip(beta).zip(omega).zip(&self.geometry);
-        for (((&alpha, &beta), &omega), geometry) in rotors {
-            let (sa, ca) = sin_cos_small(alpha);
-            let (sb, cb) = sin_cos_small(beta);
+        self.for_each_rotor(act, |i, (sa, ca), (sb, cb), omega| {
+            let geometry = &self.geometry[i];
             let u = [sb, -sa * cb, ca * cb];
             let w2 = omega * omega;
             // In the rotor's azimuth frame O_i = L e1, so O_i x u = L (0, -u_z, u_y).
@@ -126,36 +104,70 @@ impl Rotors {
             torque[0] += c * t[0] - s * t[1];
             torque[1] += s * t[0] + c * t[1];
             torque[2] += t[2];
-        }
+        });
         Wrench {
             force: Vector3::from(force),
             torque: Vector3::from(torque),
         }
     }
 
-    /// Fills the 6 x 3n wrench Jacobian d(F_b, tau_b)/da (paper eqs 31-35).
-    pub fn wrench_jacobian(&self, act: &[f64], jac: &mut [[f64; 6]]) {
+    /// Calls `f(i, (sin, cos) alpha_i, (sin, cos) beta_i, omega_i)` for each rotor in turn,
+    /// the tilts' sines and cosines computed for `TILT_LANES` rotors at a time, side by side.
+    #[inline(always)]
+    fn for_each_rotor<F>(&self, act: &[f64], mut f: F)
+    where
+        F: FnMut(usize, (f64, f64), (f64, f64), f64),
+    {
         let n = self.n;
-        for i in 0..n {
-            let (sa, ca) = sin_cos_small(act[i]);
-            let (sb, cb) = sin_cos_small(act[n + i]);
-            let omega = act[2 * n + i];
-            let w2 = omega * omega;
-            let axis = self.to_body(i, [sb, -sa * cb, ca * cb]);
-            let d_alpha = self.to_body(i, [0.0, -ca * cb, -sa * cb]);
-            let d_beta = self.to_body(i, [cb, sa * sb, -ca * sb]);
-            for (col, dir, scale) in [
-                (i, d_alpha, w2),
-                (n + i, d_beta, w2),
-                (2 * n + i, axis, 2.0 * omega),
-            ] {
-                let (f, t) = self.unit_wrench(i, &dir);
-                for r in 0..3 {
-                    jac[col][r] = f[r] * scale;
-                    jac[col][r + 3] = t[r] * scale;
-                }
+        let (alpha, rest) = act[..3 * n].split_at(n);
+        let (beta, omega) = rest.split_at(n);
+        for first in (0..n).step_by(TILT_LANES) {
+            let count = TILT_LANES.min(n - first);
+            // Unused lanes of the last group hold 0.
+            let mut tilts = [0.0; 2 * TILT_LANES];
+            tilts[..count].copy_from_slice(&alpha[first..first + count]);
+            tilts[TILT_LANES..TILT_LANES + count].copy_from_slice(&beta[first..first + count]);
+            let (sin, cos) = sin_cos_small_lanes(tilts);
+            for k in 0..count {
+                let b = TILT_LANES + k;
+                f(
+                    first + k,
+                    (sin[k], cos[k]),
+                    (sin[b], cos[b]),
+                    omega[first + k],
+                );
             }
         }
+    }
+
+    /// Fills the 6 x 3n wrench Jacobian d(F_b, tau_b)/da (paper eqs 31-35). Each column
+    /// is the wrench of a direction d (the axis or one of its derivatives) times a scale
+    /// (omega^2, or 2 omega for the speed), formed in the rotor's azimuth frame as in
+    /// `wrench` and turned into the body frame once.
+    pub fn wrench_jacobian(&self, act: &[f64], jac: &mut [[f64; 6]]) {
+        let n = self.n;
+        let k_f_l = self.k_f * self.arm_length;
+        self.for_each_rotor(act, |i, (sa, ca), (sb, cb), omega| {
+            let geometry = &self.geometry[i];
+            let w2 = omega * omega;
+            let (c, s) = (geometry.cos_azimuth, geometry.sin_azimuth);
+            for (col, d, scale) in [
+                (i, [0.0, -ca * cb, -sa * cb], w2),
+                (n + i, [cb, sa * sb, -ca * sb], w2),
+                (2 * n + i, [sb, -sa * cb, ca * cb], 2.0 * omega),
+            ] {
+                let (f, l, kc) = (self.k_f * scale, k_f_l * scale, geometry.spin_k_c * scale);
+                let t = [-kc * d[0], -l * d[2] - kc * d[1], l * d[1] - kc * d[2]];
+                jac[col] = [
+                    f * (c * d[0] - s * d[1]),
+                    f * (s * d[0] + c * d[1]),
+                    f * d[2],
+                    c * t[0] - s * t[1],
+                    s * t[0] + c * t[1],
+                    t[2],
+                ];
+            }
+        });
     }
 }
 
