@@ -7,11 +7,12 @@
 //! lanes (the six channels) vectorise, and one logarithm serves every power of the same
 //! base (the chains raise each sliding variable to two powers).
 //!
-//! Accuracy: within 4 ulp of the exact result for normal |z| and results (tested against
-//! libm over the whole double range; libm itself is within 1 ulp). Zero, subnormal,
-//! infinite and NaN inputs, and results that would leave the normal range, go to libm.
-//! Only IEEE additions, multiplications and one division are used, never a fused
-//! multiply-add, so every machine and every vector width gives the same bits.
+//! Accuracy, against libm's `pow` (itself within 1 ulp of the exact result), on millions
+//! of random inputs: within 2 ulp for exponents 0.3 to 1.8 and bases 1e-12 to 100 (the
+//! controllers'), within 4 ulp for normal bases and results with |a| <= 4. Zero,
+//! subnormal, infinite and NaN bases, exponents beyond ±4 and results that would leave the
+//! normal range go to libm. Only IEEE additions, multiplications and divisions are used,
+//! never a fused multiply-add, so every machine and every vector width gives the same bits.
 
 use std::f64::consts::{LN_2, LOG2_E};
 
@@ -246,7 +247,7 @@ mod tests {
     }
 
     #[test]
-    fn within_four_ulp_for_the_controllers_exponents_and_errors() {
+    fn within_two_ulp_for_the_controllers_exponents_and_errors() {
         let gamma = 0.9;
         let mut exponents = vec![];
         for q in [6.0 / 10.0, 15.0 / 19.0, 9.0 / 13.0] {
@@ -260,7 +261,7 @@ mod tests {
                 worst = worst.max(ulps(sig(z, a), z.powf(a)));
             }
         }
-        assert!(worst <= 4.0, "worst {worst} ulp");
+        assert!(worst <= 2.0, "worst {worst} ulp");
     }
 
     #[test]
