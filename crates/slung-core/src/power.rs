@@ -14,7 +14,7 @@
 //! normal range go to libm. Only IEEE additions, multiplications and divisions are used,
 //! never a fused multiply-add, so every machine and every vector width gives the same bits.
 
-use std::f64::consts::{LN_2, LOG2_E};
+use std::f64::consts::LOG2_E;
 
 const SIGN: u64 = 1 << 63;
 const MANTISSA: u64 = (1 << 52) - 1;
@@ -37,12 +37,22 @@ const LG5: f64 = 0.1818357216161805;
 const LG6: f64 = 0.15313837699209373;
 const LG7: f64 = 0.14798198605116586;
 
-// exp(u) = 1 + u + u·c/(2 − c), c = u − u²·P(u²), P a minimax series (fdlibm e_exp.c).
-const P1: f64 = 0.16666666666666602;
-const P2: f64 = -0.0027777777777015593;
-const P3: f64 = 6.613756321437934e-05;
-const P4: f64 = -1.6533902205465252e-06;
-const P5: f64 = 4.1381367970572385e-08;
+/// 2^r on |r| <= 1/2 as `1 + r·EXP2[0] + r²·(EXP2[1] + r·EXP2[2] + ...)`: the degree-11
+/// polynomial interpolating 2^r at the Chebyshev nodes, coefficients rounded to doubles,
+/// relative error 2.0e-17 (`scripts/exp2_coefficients.py` derives both).
+const EXP2: [f64; 11] = [
+    std::f64::consts::LN_2, // what c1 rounds to
+    0.24022650695910158,
+    0.055504108664821625,
+    0.009618129107587256,
+    0.001333355814640647,
+    0.00015403530463724353,
+    1.5252733841556773e-05,
+    1.3215432535912375e-06,
+    1.0178057087733941e-07,
+    7.074194297288521e-09,
+    4.4558179083360645e-10,
+];
 
 /// `round(v)` for |v| < 2^51, as a double and as an integer.
 #[inline(always)]
@@ -69,14 +79,20 @@ fn ln_reduced(m: f64) -> f64 {
     f - (half_f_squared - s * (half_f_squared + (odd + even)))
 }
 
-/// `exp u` for |u| ≤ ln2/2, in [√½, √2].
+/// `2^r` for |r| <= 1/2, in [√½, √2], the polynomial split (Estrin) so that its terms are
+/// computed side by side. No division: this and the logarithm sit on the chains' critical
+/// path, level after level.
 #[inline(always)]
-fn exp_reduced(u: f64) -> f64 {
-    let t = u * u;
-    let t2 = t * t;
-    let series = (P1 + t * P2) + t2 * ((P3 + t * P4) + t2 * P5);
-    let c = u - t * series;
-    1.0 - ((u * c) / (c - 2.0) - u)
+fn exp2_reduced(r: f64) -> f64 {
+    let c = EXP2;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let low = (c[1] + r * c[2]) + r2 * (c[3] + r * c[4]);
+    let middle = (c[5] + r * c[6]) + r2 * (c[7] + r * c[8]);
+    let high = c[9] + r * c[10];
+    let tail = (low + r4 * middle) + r8 * high;
+    1.0 + (c[0] * r + r2 * tail)
 }
 
 /// N exponents, each split once into a high part with 26 significant bits and the rest.
@@ -162,7 +178,7 @@ impl<const N: usize> SignedLog<N> {
         let (n, n_int) = round_to_integer(high_k);
         let fraction = (high_k - n) + (a.low[i] * k + a.a[i] * self.log2_m[i]);
         let (j, j_int) = round_to_integer(fraction);
-        let mantissa = exp_reduced((fraction - j) * LN_2);
+        let mantissa = exp2_reduced(fraction - j);
         let magnitude = mantissa
             .to_bits()
             .wrapping_add((n_int.wrapping_add(j_int) as u64) << 52);
