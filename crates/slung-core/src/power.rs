@@ -101,6 +101,8 @@ pub struct Exponents<const N: usize> {
     a: [f64; N],
     high: [f64; N],
     low: [f64; N],
+    /// a / ln 2, which turns `ln m` into a's share of `log2 m` in one product.
+    per_ln2: [f64; N],
     /// Every |a| within the fast path's range.
     fast: bool,
 }
@@ -113,6 +115,7 @@ impl<const N: usize> Exponents<N> {
             a,
             high,
             low: std::array::from_fn(|i| a[i] - high[i]),
+            per_ln2: a.map(|y| y * LOG2_E),
             fast: a.iter().all(|y| y.abs() <= MAX_FAST_EXPONENT),
         }
     }
@@ -126,14 +129,14 @@ pub struct SignedLog<const N: usize> {
     /// a factor of 2√2 of either end of the normal range, infinite or NaN, which sends
     /// those lanes to libm.
     k: [f64; N],
-    log2_m: [f64; N],
+    ln_m: [f64; N],
 }
 
 impl<const N: usize> SignedLog<N> {
     #[inline(always)]
     pub fn new(z: [f64; N]) -> Self {
         let mut k = [0.0; N];
-        let mut log2_m = [0.0; N];
+        let mut ln_m = [0.0; N];
         for i in 0..N {
             let bits = z[i].to_bits() & !SIGN;
             // Moves |z|'s mantissa into [√½, √2), carrying into the exponent above √2.
@@ -147,9 +150,9 @@ impl<const N: usize> SignedLog<N> {
                 f64::NAN
             };
             let m = f64::from_bits((shifted & MANTISSA) + SQRT_HALF_BITS);
-            log2_m[i] = ln_reduced(m) * LOG2_E;
+            ln_m[i] = ln_reduced(m);
         }
-        Self { z, k, log2_m }
+        Self { z, k, ln_m }
     }
 
     /// `sig^a(z)` lane by lane.
@@ -176,7 +179,7 @@ impl<const N: usize> SignedLog<N> {
         // is: what is left is below 2.5 in size and carries an absolute error of ~2e-16.
         let high_k = a.high[i] * k;
         let (n, n_int) = round_to_integer(high_k);
-        let fraction = (high_k - n) + (a.low[i] * k + a.a[i] * self.log2_m[i]);
+        let fraction = (high_k - n) + (a.low[i] * k + a.per_ln2[i] * self.ln_m[i]);
         let (j, j_int) = round_to_integer(fraction);
         let mantissa = exp2_reduced(fraction - j);
         let magnitude = mantissa
