@@ -24,8 +24,8 @@ const ONE_BITS: u64 = 0x3ff0_0000_0000_0000;
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// Keeps an exponent's top 26 significant bits: times an integer below 2^27 it is exact.
 const HIGH_HALF: u64 = !((1 << 27) - 1);
-/// Largest |a| taken on the fast path: the round-off in `a·log2 m` grows with |a|, and at
-/// 4 it is still below one ulp of the result.
+/// Largest |a| taken on the fast path: the round-off in `a·log2 m` grows with |a|; up to
+/// 4 the result stays within 4 ulp of libm's.
 const MAX_FAST_EXPONENT: f64 = 4.0;
 
 // log(1+f) = f − f²/2 + s·(f²/2 + R(s²)), s = f/(2+f), R a minimax series (fdlibm e_log.c).
