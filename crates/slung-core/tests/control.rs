@@ -513,6 +513,31 @@ fn chain_matches_an_independent_implementation_of_the_spec() {
     );
 }
 
+/// Gains satisfying 0 < γ < 1 and (1 + Q_i) γ > 1, limits sometimes infinite.
+fn random_chain_gains(rng: &mut Rng) -> ChainGains {
+    ChainGains {
+        q: [
+            rng.range(0.5, 0.99),
+            rng.range(0.5, 0.99),
+            rng.range(0.5, 0.99),
+        ],
+        gamma: rng.range(0.8, 0.99),
+        k: [
+            rng.range(0.5, 10.0),
+            rng.range(1.0, 20.0),
+            rng.range(5.0, 80.0),
+        ],
+        switching_gain: rng.range(0.0, 3.0),
+        boundary_layer: rng.range(0.01, 0.1),
+        z2d_max: rng.range(0.05, 2.0),
+        z3d_max: if rng.unit() < 0.5 {
+            f64::INFINITY
+        } else {
+            rng.range(0.05, 3.0)
+        },
+    }
+}
+
 /// The six channels evaluated together, level by level (as a control sample does), give
 /// each channel's `evaluate` bit for bit, with different gains, limits and inputs per
 /// channel and the commanded rate left out on request.
@@ -520,27 +545,7 @@ fn chain_matches_an_independent_implementation_of_the_spec() {
 fn chains_evaluated_together_equal_each_alone() {
     let mut rng = Rng(0xC4A1);
     for _ in 0..2000 {
-        let gains: [ChainGains; 6] = std::array::from_fn(|_| ChainGains {
-            q: [
-                rng.range(0.5, 0.99),
-                rng.range(0.5, 0.99),
-                rng.range(0.5, 0.99),
-            ],
-            gamma: rng.range(0.8, 0.99),
-            k: [
-                rng.range(0.5, 10.0),
-                rng.range(1.0, 20.0),
-                rng.range(5.0, 80.0),
-            ],
-            switching_gain: rng.range(0.0, 3.0),
-            boundary_layer: rng.range(0.01, 0.1),
-            z2d_max: rng.range(0.05, 2.0),
-            z3d_max: if rng.unit() < 0.5 {
-                f64::INFINITY
-            } else {
-                rng.range(0.05, 3.0)
-            },
-        });
+        let gains: [ChainGains; 6] = std::array::from_fn(|_| random_chain_gains(&mut rng));
         let inputs: [ChainInput; 6] = std::array::from_fn(|_| ChainInput {
             z: [rng.error(), rng.error(), rng.error()],
             nu: [
@@ -573,19 +578,7 @@ fn chains_evaluated_together_equal_each_alone() {
 #[test]
 fn adaptation_drives_are_the_laws_powers() {
     let mut rng = Rng(0xD41E);
-    let gains: [ChainGains; 6] = std::array::from_fn(|_| ChainGains {
-        q: [
-            rng.range(0.5, 0.99),
-            rng.range(0.5, 0.99),
-            rng.range(0.5, 0.99),
-        ],
-        gamma: rng.range(0.8, 0.99),
-        k: [2.0, 6.0, 50.0],
-        switching_gain: 1.0,
-        boundary_layer: 0.05,
-        z2d_max: 1.0,
-        z3d_max: 1.5,
-    });
+    let gains: [ChainGains; 6] = std::array::from_fn(|_| random_chain_gains(&mut rng));
     let refs: [&ChainGains; 6] = std::array::from_fn(|c| &gains[c]);
     let powers = ChainPowers::new(refs);
     for _ in 0..1000 {
