@@ -57,9 +57,15 @@ def errors(rust: dict[str, np.ndarray], base: dict[str, np.ndarray]) -> dict[str
     }
     n = N_ROTORS
     out["tilt"] = float(np.abs(base["actuators"][:, : 2 * n] - rust["actuators"][:, : 2 * n]).max())
-    speed, speed_rust = base["actuators"][:, 2 * n :], rust["actuators"][:, 2 * n :]
-    out["rotor_speed_rel"] = float((np.abs(speed - speed_rust) / speed_rust).max())
+    out["rotor_speed_rel"] = float(_speed_error_by_time(rust, base).max())
     return out
+
+
+def _speed_error_by_time(rust: dict[str, np.ndarray], other: dict[str, np.ndarray]) -> np.ndarray:
+    """Largest relative rotor-speed difference at each logged time."""
+    n = N_ROTORS
+    speed, speed_rust = other["actuators"][:, 2 * n :], rust["actuators"][:, 2 * n :]
+    return (np.abs(speed - speed_rust) / speed_rust).max(axis=1)
 
 
 def compare(config):
@@ -135,12 +141,6 @@ def test_waypoints_and_disturbance_schedules_agree():
     fields, base, err = compare(step_config(0.4, disturbance=disturbance, reference=reference))
     np.testing.assert_array_equal(base["reference"], fields["reference"])
     assert all(v <= TOL for v in err.values()), err
-
-
-def _speed_error_by_time(rust: dict[str, np.ndarray], other: dict[str, np.ndarray]) -> np.ndarray:
-    n = N_ROTORS
-    speed, speed_rust = other["actuators"][:, 2 * n :], rust["actuators"][:, 2 * n :]
-    return (np.abs(speed - speed_rust) / speed_rust).max(axis=1)
 
 
 def test_residual_difference_is_the_loops_own_sensitivity(held):

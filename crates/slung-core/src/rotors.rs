@@ -3,11 +3,11 @@
 use nalgebra::Vector3;
 
 use crate::math::{sin_cos_small, sin_cos_small_lanes};
+use crate::params::VehicleParams;
 
 /// Rotors whose tilt sines and cosines are computed together (two vector registers' worth
 /// of alpha and beta each).
 const TILT_LANES: usize = 4;
-use crate::params::VehicleParams;
 
 /// The 6 x 3n Jacobian of the body wrench (F_b; tau_b) with respect to the actuator
 /// state a = (alpha_1..n, beta_1..n, omega_1..n), stored one column per actuator.
