@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 use crate::error::{length, Result, SlungError};
 use crate::math::{quat_from_euler, rotation_from_quat, sin_cos_small_lanes};
 use crate::params::PlantParams;
-use crate::rotors::{Rotors, Wrench};
+use crate::rotors::{Rotors, TiltTrig, Wrench};
 
 pub const POS: usize = 0;
 pub const VEL: usize = 3;
@@ -90,10 +90,14 @@ impl CableKinematics {
 /// The rotor wrench at the latest actuator state it was asked for. Within an RK4 step
 /// under a held input the actuators take the same values at the two midpoint stages (and
 /// keep them while their rates are zero), so the trigonometry is done once for both. The
-/// key is compared bit for bit, so the result is exactly `Rotors::wrench`.
+/// key is compared bit for bit, so the result is exactly `Rotors::wrench`. A memo made
+/// by `keeping_trig` also keeps the tilts' sines and cosines at the key, for a control
+/// sample that needs them again for the wrench Jacobian.
 #[derive(Debug, Clone)]
 pub struct WrenchMemo {
     key: Vec<u64>,
+    /// The tilts' sines and cosines at the key (empty when not kept).
+    trig: Vec<TiltTrig>,
     wrench: Option<Wrench>,
 }
 
@@ -101,7 +105,16 @@ impl WrenchMemo {
     pub fn new(n_actuators: usize) -> Self {
         WrenchMemo {
             key: vec![0; n_actuators],
+            trig: Vec::new(),
             wrench: None,
+        }
+    }
+
+    /// A memo that also keeps the tilts' sines and cosines (`tilt_trig`).
+    pub fn keeping_trig(n_actuators: usize) -> Self {
+        WrenchMemo {
+            trig: vec![TiltTrig::default(); n_actuators / 3],
+            ..Self::new(n_actuators)
         }
     }
 
@@ -113,12 +126,22 @@ impl WrenchMemo {
                 return w;
             }
         }
-        let w = rotors.wrench(act);
+        // Storing the sines and cosines costs a plain run 2 % (open loop, moving actuators).
+        let w = if self.trig.is_empty() {
+            rotors.wrench(act)
+        } else {
+            rotors.wrench_keeping_trig(act, &mut self.trig)
+        };
         for (k, a) in key.iter_mut().zip(act) {
             *k = a.to_bits();
         }
         self.wrench = Some(w);
         w
+    }
+
+    /// The tilts' sines and cosines at the actuator state of the latest `get`, if kept.
+    pub fn tilt_trig(&self) -> Option<&[TiltTrig]> {
+        (!self.trig.is_empty()).then_some(&self.trig[..])
     }
 }
 
@@ -578,16 +601,30 @@ mod tests {
         for w in &mut act[2 * plant.n_rotors()..] {
             *w = 3000.0 + *w * 1e4;
         }
-        let mut memo = WrenchMemo::new(n);
-        for j in 0..n {
-            assert_eq!(memo.get(&plant.rotors, &act), plant.rotors.wrench(&act));
-            assert_eq!(memo.get(&plant.rotors, &act), plant.rotors.wrench(&act));
-            // A small change of one actuator is seen.
-            let before = memo.get(&plant.rotors, &act);
-            act[j] *= 1.0 + 1e-9;
-            let fresh = plant.rotors.wrench(&act);
-            assert_ne!(fresh, before, "actuator {j}");
-            assert_eq!(memo.get(&plant.rotors, &act), fresh);
+        for keep in [false, true] {
+            let mut memo = if keep {
+                WrenchMemo::keeping_trig(n)
+            } else {
+                WrenchMemo::new(n)
+            };
+            // The sines and cosines the memo keeps are those at its latest state.
+            let trig_is_current = |memo: &WrenchMemo, act: &[f64]| {
+                let mut trig = vec![TiltTrig::default(); plant.n_rotors()];
+                plant.rotors.wrench_keeping_trig(act, &mut trig);
+                memo.tilt_trig() == keep.then_some(&trig[..])
+            };
+            for j in 0..n {
+                assert_eq!(memo.get(&plant.rotors, &act), plant.rotors.wrench(&act));
+                assert_eq!(memo.get(&plant.rotors, &act), plant.rotors.wrench(&act));
+                assert!(trig_is_current(&memo, &act), "actuator {j}");
+                // A small change of one actuator is seen.
+                let before = memo.get(&plant.rotors, &act);
+                act[j] *= 1.0 + 1e-9;
+                let fresh = plant.rotors.wrench(&act);
+                assert_ne!(fresh, before, "actuator {j}");
+                assert_eq!(memo.get(&plant.rotors, &act), fresh);
+                assert!(trig_is_current(&memo, &act), "actuator {j}");
+            }
         }
     }
 

@@ -82,41 +82,61 @@ impl Rotors {
     /// Body force F_b [N] and torque tau_b [N m] (SPEC §2; paper eqs 9-10 with spin sign).
     /// `act` is the actuator state (alpha_1..n, beta_1..n, omega_1..n).
     pub fn wrench(&self, act: &[f64]) -> Wrench {
-        let k_f_l = self.k_f * self.arm_length;
-        let mut force = [0.0; 3];
-        let mut torque = [0.0; 3];
-        self.for_each_rotor(act, |i, (sa, ca), (sb, cb), omega| {
-            let geometry = &self.geometry[i];
-            let u = [sb, -sa * cb, ca * cb];
-            let w2 = omega * omega;
-            // In the rotor's azimuth frame O_i = L e1, so O_i x u = L (0, -u_z, u_y).
-            let f = self.k_f * w2;
-            let kc = geometry.spin_k_c * w2;
-            let t = [
-                -kc * u[0],
-                -k_f_l * w2 * u[2] - kc * u[1],
-                k_f_l * w2 * u[1] - kc * u[2],
-            ];
-            let (c, s) = (geometry.cos_azimuth, geometry.sin_azimuth);
-            force[0] += f * (c * u[0] - s * u[1]);
-            force[1] += f * (s * u[0] + c * u[1]);
-            force[2] += f * u[2];
-            torque[0] += c * t[0] - s * t[1];
-            torque[1] += s * t[0] + c * t[1];
-            torque[2] += t[2];
+        let mut sum = WrenchSum::default();
+        self.for_each_rotor(act, |i, trig, omega| {
+            self.add_rotor_wrench(&mut sum, i, trig, omega)
         });
-        Wrench {
-            force: Vector3::from(force),
-            torque: Vector3::from(torque),
-        }
+        sum.into()
     }
 
-    /// Calls `f(i, (sin, cos) alpha_i, (sin, cos) beta_i, omega_i)` for each rotor in turn,
-    /// the tilts' sines and cosines computed for `TILT_LANES` rotors at a time, side by side.
+    /// `wrench`, also writing each rotor's tilt sines and cosines into `trig`.
+    pub fn wrench_keeping_trig(&self, act: &[f64], trig: &mut [TiltTrig]) -> Wrench {
+        let trig = &mut trig[..self.n];
+        let mut sum = WrenchSum::default();
+        self.for_each_rotor(act, |i, t, omega| {
+            trig[i] = t;
+            self.add_rotor_wrench(&mut sum, i, t, omega);
+        });
+        sum.into()
+    }
+
+    /// Adds rotor i's force and torque to `sum`.
+    #[inline(always)]
+    fn add_rotor_wrench(&self, sum: &mut WrenchSum, i: usize, trig: TiltTrig, omega: f64) {
+        let TiltTrig {
+            sin_alpha: sa,
+            cos_alpha: ca,
+            sin_beta: sb,
+            cos_beta: cb,
+        } = trig;
+        let geometry = &self.geometry[i];
+        let u = [sb, -sa * cb, ca * cb];
+        let w2 = omega * omega;
+        // In the rotor's azimuth frame O_i = L e1, so O_i x u = L (0, -u_z, u_y).
+        let k_f_l = self.k_f * self.arm_length;
+        let f = self.k_f * w2;
+        let kc = geometry.spin_k_c * w2;
+        let t = [
+            -kc * u[0],
+            -k_f_l * w2 * u[2] - kc * u[1],
+            k_f_l * w2 * u[1] - kc * u[2],
+        ];
+        let (c, s) = (geometry.cos_azimuth, geometry.sin_azimuth);
+        let (force, torque) = (&mut sum.force, &mut sum.torque);
+        force[0] += f * (c * u[0] - s * u[1]);
+        force[1] += f * (s * u[0] + c * u[1]);
+        force[2] += f * u[2];
+        torque[0] += c * t[0] - s * t[1];
+        torque[1] += s * t[0] + c * t[1];
+        torque[2] += t[2];
+    }
+
+    /// Calls `f(i, tilt sines and cosines of rotor i, omega_i)` for each rotor in turn,
+    /// the sines and cosines computed for `TILT_LANES` rotors at a time, side by side.
     #[inline(always)]
     fn for_each_rotor<F>(&self, act: &[f64], mut f: F)
     where
-        F: FnMut(usize, (f64, f64), (f64, f64), f64),
+        F: FnMut(usize, TiltTrig, f64),
     {
         let n = self.n;
         let (alpha, rest) = act[..3 * n].split_at(n);
@@ -130,12 +150,13 @@ impl Rotors {
             let (sin, cos) = sin_cos_small_lanes(tilts);
             for k in 0..count {
                 let b = TILT_LANES + k;
-                f(
-                    first + k,
-                    (sin[k], cos[k]),
-                    (sin[b], cos[b]),
-                    omega[first + k],
-                );
+                let trig = TiltTrig {
+                    sin_alpha: sin[k],
+                    cos_alpha: cos[k],
+                    sin_beta: sin[b],
+                    cos_beta: cos[b],
+                };
+                f(first + k, trig, omega[first + k]);
             }
         }
     }
@@ -145,29 +166,74 @@ impl Rotors {
     /// (omega^2, or 2 omega for the speed), formed in the rotor's azimuth frame as in
     /// `wrench` and turned into the body frame once.
     pub fn wrench_jacobian(&self, act: &[f64], jac: &mut [[f64; 6]]) {
+        self.for_each_rotor(act, |i, trig, omega| {
+            self.rotor_jacobian(jac, i, trig, omega)
+        });
+    }
+
+    /// `wrench_jacobian` from the tilts' sines and cosines (`wrench_keeping_trig`'s) and the
+    /// rotor speeds.
+    pub fn wrench_jacobian_at(&self, trig: &[TiltTrig], omega: &[f64], jac: &mut [[f64; 6]]) {
+        for (i, (trig, &omega)) in trig[..self.n].iter().zip(&omega[..self.n]).enumerate() {
+            self.rotor_jacobian(jac, i, *trig, omega);
+        }
+    }
+
+    /// Rotor i's three columns (alpha_i, beta_i, omega_i) of the wrench Jacobian.
+    #[inline(always)]
+    fn rotor_jacobian(&self, jac: &mut [[f64; 6]], i: usize, trig: TiltTrig, omega: f64) {
+        let TiltTrig {
+            sin_alpha: sa,
+            cos_alpha: ca,
+            sin_beta: sb,
+            cos_beta: cb,
+        } = trig;
         let n = self.n;
         let k_f_l = self.k_f * self.arm_length;
-        self.for_each_rotor(act, |i, (sa, ca), (sb, cb), omega| {
-            let geometry = &self.geometry[i];
-            let w2 = omega * omega;
-            let (c, s) = (geometry.cos_azimuth, geometry.sin_azimuth);
-            for (col, d, scale) in [
-                (i, [0.0, -ca * cb, -sa * cb], w2),
-                (n + i, [cb, sa * sb, -ca * sb], w2),
-                (2 * n + i, [sb, -sa * cb, ca * cb], 2.0 * omega),
-            ] {
-                let (f, l, kc) = (self.k_f * scale, k_f_l * scale, geometry.spin_k_c * scale);
-                let t = [-kc * d[0], -l * d[2] - kc * d[1], l * d[1] - kc * d[2]];
-                jac[col] = [
-                    f * (c * d[0] - s * d[1]),
-                    f * (s * d[0] + c * d[1]),
-                    f * d[2],
-                    c * t[0] - s * t[1],
-                    s * t[0] + c * t[1],
-                    t[2],
-                ];
-            }
-        });
+        let geometry = &self.geometry[i];
+        let w2 = omega * omega;
+        let (c, s) = (geometry.cos_azimuth, geometry.sin_azimuth);
+        for (col, d, scale) in [
+            (i, [0.0, -ca * cb, -sa * cb], w2),
+            (n + i, [cb, sa * sb, -ca * sb], w2),
+            (2 * n + i, [sb, -sa * cb, ca * cb], 2.0 * omega),
+        ] {
+            let (f, l, kc) = (self.k_f * scale, k_f_l * scale, geometry.spin_k_c * scale);
+            let t = [-kc * d[0], -l * d[2] - kc * d[1], l * d[1] - kc * d[2]];
+            jac[col] = [
+                f * (c * d[0] - s * d[1]),
+                f * (s * d[0] + c * d[1]),
+                f * d[2],
+                c * t[0] - s * t[1],
+                s * t[0] + c * t[1],
+                t[2],
+            ];
+        }
+    }
+}
+
+/// One rotor's tilt sines and cosines.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TiltTrig {
+    pub sin_alpha: f64,
+    pub cos_alpha: f64,
+    pub sin_beta: f64,
+    pub cos_beta: f64,
+}
+
+/// Force and torque summed over the rotors, in rotor order.
+#[derive(Default)]
+struct WrenchSum {
+    force: [f64; 3],
+    torque: [f64; 3],
+}
+
+impl From<WrenchSum> for Wrench {
+    fn from(sum: WrenchSum) -> Self {
+        Wrench {
+            force: Vector3::from(sum.force),
+            torque: Vector3::from(sum.torque),
+        }
     }
 }
 
@@ -266,6 +332,39 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn kept_sines_and_cosines_give_the_same_wrench_and_jacobian() {
+        for n in [2, 3, 4, 5, 8, 9] {
+            let r = rotors(n);
+            let act: Vec<f64> = (0..3 * n)
+                .map(|j| match j / n {
+                    0 => 0.3 * ((j as f64) * 0.7).sin(),
+                    // One tilt beyond pi/4, where the kernels hand over to libm.
+                    1 if j == n => 0.9,
+                    1 => -0.25 * ((j as f64) * 1.3).cos(),
+                    _ => 3000.0 + 100.0 * j as f64,
+                })
+                .collect();
+            let mut trig = vec![TiltTrig::default(); n];
+            assert_eq!(r.wrench_keeping_trig(&act, &mut trig), r.wrench(&act));
+            for (i, t) in trig.iter().enumerate() {
+                let (sa, ca) = sin_cos_small(act[i]);
+                let (sb, cb) = sin_cos_small(act[n + i]);
+                let expected = TiltTrig {
+                    sin_alpha: sa,
+                    cos_alpha: ca,
+                    sin_beta: sb,
+                    cos_beta: cb,
+                };
+                assert_eq!(*t, expected, "n={n} rotor {i}");
+            }
+            let (mut from_act, mut from_trig) = (vec![[0.0; 6]; 3 * n], vec![[1.0; 6]; 3 * n]);
+            r.wrench_jacobian(&act, &mut from_act);
+            r.wrench_jacobian_at(&trig, &act[2 * n..], &mut from_trig);
+            assert_eq!(from_act, from_trig, "n={n}");
         }
     }
 

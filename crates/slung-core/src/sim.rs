@@ -373,7 +373,10 @@ impl Simulation {
         let n_total = x.len();
         let mut k1 = vec![0.0; n_total];
         let mut rk4 = Rk4::new(n_total);
-        let mut memo = WrenchMemo::new(n_act);
+        let mut memo = match self.controller {
+            Controller::Mssc(_) => WrenchMemo::keeping_trig(n_act),
+            Controller::OpenLoop(_) => WrenchMemo::new(n_act),
+        };
         let mut u = vec![0.0; n_act];
         let mut saturated = vec![false; n_act];
         // Open loop: the schedule row held in `u`, and which of its rates were clipped.
@@ -408,7 +411,11 @@ impl Simulation {
                         saturated.copy_from_slice(&rate_limited);
                     }
                     Controller::Mssc(m) => {
-                        let s = m.sample(t, &x, &rates, &x[n_plant..], plant, hold);
+                        let states = &x[n_plant..];
+                        let s = match memo.tilt_trig() {
+                            Some(trig) => m.sample_at(t, &x, &rates, states, plant, hold, trig),
+                            None => m.sample(t, &x, &rates, states, plant, hold),
+                        };
                         u.copy_from_slice(&s.allocation.u);
                         saturated.copy_from_slice(&s.allocation.saturated);
                     }
