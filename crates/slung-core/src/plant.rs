@@ -120,11 +120,16 @@ impl WrenchMemo {
 
     #[inline]
     pub fn get(&mut self, rotors: &Rotors, act: &[f64]) -> Wrench {
-        let key = &mut self.key[..act.len()];
-        if let Some(w) = self.wrench {
-            if key.iter().zip(act).all(|(k, a)| *k == a.to_bits()) {
-                return w;
-            }
+        // One pass compares and renews the key (a loop that only stores it would become a
+        // call to memcpy).
+        let mut same = true;
+        for (k, a) in self.key[..act.len()].iter_mut().zip(act) {
+            let bits = a.to_bits();
+            same &= *k == bits;
+            *k = bits;
+        }
+        if let (true, Some(w)) = (same, self.wrench) {
+            return w;
         }
         // Storing the sines and cosines costs a plain run 2 % (open loop, moving actuators).
         let w = if self.trig.is_empty() {
@@ -132,9 +137,6 @@ impl WrenchMemo {
         } else {
             rotors.wrench_keeping_trig(act, &mut self.trig)
         };
-        for (k, a) in key.iter_mut().zip(act) {
-            *k = a.to_bits();
-        }
         self.wrench = Some(w);
         w
     }

@@ -242,7 +242,7 @@ fn allocation_meets_the_demand_and_the_null_space_term_changes_nothing_of_bu() {
     );
     let demand = Vector6::from_fn(|c, _| s.chains[c].w) - s.drift;
     let res = relative_residual(&b, &s.allocation.u, &demand);
-    // Round-off: U comes from a Cholesky solve with B W B^T (condition number 7.7e4 here).
+    // Round-off: U comes from an L D L^T solve with B W B^T (condition number 7.7e4 here).
     // A backward-stable solve leaves a residual of a few eps of the row scale
     // sum_j |B_rj U_j| (measured 1e-15); 1e-10 is above even the forward-error bound
     // cond * eps = 1.7e-11. A wrong formula (B, f or the projector) gives O(1).

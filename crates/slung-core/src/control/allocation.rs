@@ -214,16 +214,23 @@ fn solve_gram(gram: &[[f64; 6]; 6], rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]>
 }
 
 /// Solves `G Y = RHS` for a symmetric positive definite 6 x 6 `G` (lower triangle used)
-/// by Cholesky; None when G is singular (rotors stopped, too few free actuators), judged
-/// by a pivot below 1e-10 of its diagonal entry: rank-deficient G otherwise passes with a
-/// round-off pivot and gives an arbitrary, huge solution.
+/// by `G = L D L^T`, L unit lower triangular; None when G is singular (rotors stopped,
+/// too few free actuators), judged by a pivot below 1e-10 of its diagonal entry:
+/// rank-deficient G otherwise passes with a round-off pivot and gives an arbitrary, huge
+/// solution. Not Cholesky's `L L^T`: its six square roots, each waiting on the one before,
+/// held up every control sample (LDL^T made the closed loop 4 % faster).
 ///
 /// Every loop runs over the constant 0..6, with the triangle as a condition: the compiler
-/// then unrolls the whole solve and keeps L in registers (half the instructions of loops
-/// bounded by i and j, which it leaves rolled).
+/// then unrolls the whole solve and keeps the factors in registers (half the instructions
+/// of loops bounded by i and j, which it leaves rolled). Inlined into both calls of
+/// `solve_gram`, the solution stays in place instead of being copied out twice through
+/// memcpy (2 % of a closed-loop step).
+#[inline(always)]
 fn solve_spd(g: &[[f64; 6]; 6], mut rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]> {
+    // `ld` holds L D below the diagonal, `l` holds L, `inv_d` the inverse pivots.
+    let mut ld = [[0.0; 6]; 6];
     let mut l = [[0.0; 6]; 6];
-    let mut inv_diag = [0.0; 6];
+    let mut inv_d = [0.0; 6];
     for i in 0..6 {
         for j in 0..6 {
             if j > i {
@@ -232,17 +239,17 @@ fn solve_spd(g: &[[f64; 6]; 6], mut rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]>
             let mut sum = g[i][j];
             for k in 0..6 {
                 if k < j {
-                    sum -= l[i][k] * l[j][k];
+                    sum -= ld[i][k] * l[j][k];
                 }
             }
             if i == j {
                 if sum.is_nan() || sum <= 1e-10 * g[i][i] {
                     return None;
                 }
-                l[i][i] = sum.sqrt();
-                inv_diag[i] = 1.0 / l[i][i];
+                inv_d[i] = 1.0 / sum;
             } else {
-                l[i][j] = sum * inv_diag[j];
+                ld[i][j] = sum;
+                l[i][j] = sum * inv_d[j];
             }
         }
     }
@@ -254,20 +261,17 @@ fn solve_spd(g: &[[f64; 6]; 6], mut rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]>
                 }
             }
         }
-        for c in 0..3 {
-            rhs[i][c] *= inv_diag[i];
-        }
     }
     for i in (0..6).rev() {
+        for c in 0..3 {
+            rhs[i][c] *= inv_d[i];
+        }
         for k in 0..6 {
             if k > i {
                 for c in 0..3 {
                     rhs[i][c] -= l[k][i] * rhs[k][c];
                 }
             }
-        }
-        for c in 0..3 {
-            rhs[i][c] *= inv_diag[i];
         }
     }
     Some(rhs)
@@ -337,7 +341,7 @@ mod tests {
     }
 
     #[test]
-    fn cholesky_solve_inverts_the_gram_matrix() {
+    fn ldl_solve_inverts_the_gram_matrix() {
         let b = example(12);
         let mut g = [[0.0; 6]; 6];
         for col in &b {
@@ -360,6 +364,40 @@ mod tests {
                 assert!((back - rhs[r][c]).abs() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn ldl_solve_agrees_with_nalgebra_on_ill_conditioned_and_singular_matrices() {
+        use nalgebra::{Matrix6, Matrix6x3, SMatrix};
+        fn entries<const C: usize>(m: &SMatrix<f64, 6, C>) -> [[f64; C]; 6] {
+            std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+        }
+        // G = Q diag(10^-k) Q^T with Q orthogonal from a QR: condition numbers up to 1e8.
+        let q = Matrix6::from_fn(|r, c| ((r * 7 + c * 3) as f64 * 0.37).sin())
+            .qr()
+            .q();
+        let rhs = Matrix6x3::from_fn(|r, c| ((r * 3 + c) as f64).cos());
+        for decades in [2, 5, 8] {
+            let spread = Matrix6::from_diagonal(&nalgebra::Vector6::from_fn(|i, _| {
+                10f64.powf(-(decades as f64) * i as f64 / 5.0)
+            }));
+            let g = q * spread * q.transpose();
+            let expected = g.cholesky().unwrap().solve(&rhs);
+            let y = solve_spd(&entries(&g), entries(&rhs)).unwrap();
+            let scale = expected.amax();
+            let tolerance = 1e-15 * 10f64.powi(decades) * scale;
+            for r in 0..6 {
+                for c in 0..3 {
+                    let error = (y[r][c] - expected[(r, c)]).abs();
+                    assert!(error < tolerance, "1e{decades}: {error:e} at ({r}, {c})");
+                }
+            }
+        }
+        // Rank 5: the last pivot is round-off, below 1e-10 of its diagonal entry.
+        let mut spread = nalgebra::Vector6::repeat(1.0);
+        spread[5] = 0.0;
+        let g = q * Matrix6::from_diagonal(&spread) * q.transpose();
+        assert!(solve_spd(&entries(&g), [[1.0; 3]; 6]).is_none());
     }
 
     #[test]
