@@ -131,7 +131,8 @@ impl WrenchMemo {
         if let (true, Some(w)) = (same, self.wrench) {
             return w;
         }
-        // Storing the sines and cosines costs a plain run 2 % (open loop, moving actuators).
+        // Kept only when asked for: storing them costs an open-loop run with moving
+        // actuators 2 %.
         let w = if self.trig.is_empty() {
             rotors.wrench(act)
         } else {
