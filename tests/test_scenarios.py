@@ -451,8 +451,8 @@ def validate_metrics(doc) -> list[str]:
     return problems
 
 
-@pytest.fixture(scope="module")
-def small_reproduction():
+def _small_reproduction(**options):
+    """A short reproduction: 2 seeds, 6 s runs, no variants and no figures."""
     return reproduce(
         None,
         seeds=2,
@@ -461,7 +461,13 @@ def small_reproduction():
         duration=6.0,
         progress=False,
         stream=io.StringIO(),
+        **options,
     )
+
+
+@pytest.fixture(scope="module")
+def small_reproduction():
+    return _small_reproduction()
 
 
 def test_metrics_json_shape(small_reproduction):
@@ -486,15 +492,6 @@ def test_validator_catches_problems(small_reproduction):
 
 
 def test_reproduce_is_deterministic(small_reproduction):
-    again = reproduce(
-        None,
-        seeds=2,
-        variants=False,
-        figures=False,
-        duration=6.0,
-        progress=False,
-        stream=io.StringIO(),
-        workers=1,
-    )
+    again = _small_reproduction(workers=1)
     assert again.metrics == small_reproduction.metrics
     assert again.extras["draws"] == small_reproduction.extras["draws"]

@@ -412,10 +412,8 @@ impl Simulation {
                     }
                     Controller::Mssc(m) => {
                         let states = &x[n_plant..];
-                        let s = match memo.tilt_trig() {
-                            Some(trig) => m.sample_at(t, &x, &rates, states, plant, hold, trig),
-                            None => m.sample(t, &x, &rates, states, plant, hold),
-                        };
+                        let trig = memo.tilt_trig();
+                        let s = m.sample_at(t, &x, &rates, states, plant, hold, trig);
                         u.copy_from_slice(&s.allocation.u);
                         saturated.copy_from_slice(&s.allocation.saturated);
                     }

@@ -379,13 +379,11 @@ impl Mssc {
         plant: &Plant,
         hold: f64,
     ) -> &ControlSample {
-        let act = &x[ACT..ACT + plant.n_actuators()];
-        plant.rotors.wrench_jacobian(act, &mut self.jacobian);
-        self.sample_with_jacobian(t, x, rates, states, plant, hold)
+        self.sample_at(t, x, rates, states, plant, hold, None)
     }
 
-    /// `sample`, with the tilts' sines and cosines at x known already (the wrench memo
-    /// has them from the rates at x).
+    /// `sample`, with the tilts' sines and cosines at x when they are known already (the
+    /// wrench memo has them from the rates at x).
     #[allow(clippy::too_many_arguments)]
     pub fn sample_at(
         &mut self,
@@ -395,30 +393,21 @@ impl Mssc {
         states: &[f64],
         plant: &Plant,
         hold: f64,
-        trig: &[TiltTrig],
+        trig: Option<&[TiltTrig]>,
     ) -> &ControlSample {
-        let n = plant.n_rotors();
-        let omega = &x[ACT + 2 * n..ACT + 3 * n];
-        plant
-            .rotors
-            .wrench_jacobian_at(trig, omega, &mut self.jacobian);
-        self.sample_with_jacobian(t, x, rates, states, plant, hold)
-    }
-
-    /// The sample once `self.jacobian` holds the wrench Jacobian at x.
-    fn sample_with_jacobian(
-        &mut self,
-        t: f64,
-        x: &[f64],
-        rates: &Rates,
-        states: &[f64],
-        plant: &Plant,
-        hold: f64,
-    ) -> &ControlSample {
-        self.hold = hold;
-        let chains = self.chains(t, x, rates, states);
         let n_act = plant.n_actuators();
         let act = &x[ACT..ACT + n_act];
+        match trig {
+            Some(trig) => {
+                let omega = &act[2 * plant.n_rotors()..];
+                plant
+                    .rotors
+                    .wrench_jacobian_at(trig, omega, &mut self.jacobian);
+            }
+            None => plant.rotors.wrench_jacobian(act, &mut self.jacobian),
+        }
+        self.hold = hold;
+        let chains = self.chains(t, x, rates, states);
 
         let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
         let r = rates.rotation;
