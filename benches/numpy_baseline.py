@@ -128,7 +128,7 @@ def schedule_at(times: list[float], values: list[list[float]], t: float) -> np.n
 
 @dataclass
 class Plant:
-    """Parameters of the vehicle, rotors, payload and actuator limits (SPEC §2-3)."""
+    """Parameters of the vehicle, rotors, payload and actuator limits (docs/spec.md §2-3)."""
 
     n: int
     mass: float
@@ -373,7 +373,7 @@ def rk4_step(f, t: float, dt: float, x: np.ndarray, k1: np.ndarray) -> np.ndarra
 
 @dataclass
 class Controller:
-    """The robust FT-MSSC's settings (SPEC §5), per channel where they differ."""
+    """The robust FT-MSSC's settings (docs/spec.md §5), per channel where they differ."""
 
     q: np.ndarray  # (3,) Q_1..3
     gamma: float

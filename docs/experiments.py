@@ -8,7 +8,7 @@ Run from the repository root, with the package installed (``pip install -e .``):
 Every run is deterministic (the random disturbances are drawn from the seeds printed with
 them). Unless a line says otherwise, a run is the paper's scenario 1: from rest at the
 origin with attitude (0.3, 0.4, 0.5) rad and the payload hanging, a step to (3, 2, 1) m at
-t = 0, 20 s, SPEC defaults (1 ms step, control at 1 kHz).
+t = 0, 20 s, the specification's defaults (1 ms step, control at 1 kHz).
 
 Columns of the step tables:
     status    "ok", "diverged" (a run-time check stopped it) or "slack_cable"
@@ -136,7 +136,7 @@ def table(title: str, runs: list[tuple[str, slung.Result]]) -> None:
 
 
 def pulses(seed: int, rate: float = 0.5, duration: float = 20.0) -> slung.Disturbance:
-    """SPEC §6 scenario 4: Poisson arrivals, durations U(0.05, 0.3) s, each axis 5(2u - 1)
+    """docs/spec.md §6 scenario 4: Poisson arrivals, durations U(0.05, 0.3) s, each axis 5(2u - 1)
     m/s^2, applied as force M D on the vehicle."""
     rng = np.random.default_rng(seed)
     starts = []
@@ -150,7 +150,7 @@ def pulses(seed: int, rate: float = 0.5, duration: float = 20.0) -> slung.Distur
 
 
 def constant(seed: int, scale: float) -> slung.Disturbance:
-    """SPEC §6 scenario 3: D = (0.1 u1, 0.05 u2, 0.025 u3) m/s^2 times scale, force M D."""
+    """docs/spec.md §6 scenario 3: D = (0.1 u1, 0.05 u2, 0.025 u3) m/s^2 times scale, force M D."""
     u = np.random.default_rng(seed).uniform(size=3)
     d = scale * np.array([0.1, 0.05, 0.025]) * u
     return slung.Disturbance(force=slung.Schedule.constant(list(M_VEHICLE * d)))
@@ -260,11 +260,11 @@ def adaptive() -> None:
     cap = A().cap
     runs = [
         ("robust (default)", run(C())),
-        (f"adaptive nu, SPEC form, cap {cap:g}", run(C(adaptive=A()))),
+        (f"adaptive nu, spec form, cap {cap:g}", run(C(adaptive=A()))),
         (f"adaptive nu, paper form, cap {cap:g}", run(C(adaptive=A(form="paper")))),
-        ("adaptive nu, SPEC form, cap 10", run(C(adaptive=A(cap=10.0)))),
+        ("adaptive nu, spec form, cap 10", run(C(adaptive=A(cap=10.0)))),
         ("adaptive nu, paper form, cap 10", run(C(adaptive=A(form="paper", cap=10.0)))),
-        ("adaptive nu, SPEC form, cap 1", run(C(adaptive=A(cap=1.0)))),
+        ("adaptive nu, spec form, cap 1", run(C(adaptive=A(cap=1.0)))),
         ("adaptive D (switching_gain)", run(C(adaptive=A(target="switching_gain")))),
         (f"adaptive nu and D (both), cap {cap:g}", run(C(adaptive=A(target="both")))),
         ("adaptive nu, cap 10, rho = 0.1", run(C(adaptive=A(cap=10.0, rate=(0.1,) * 3)))),
@@ -304,9 +304,9 @@ def disturbances() -> None:
         ("robust D = 1", C()),
         ("robust D = 0", C(switching_gain=0.0)),
         ("robust D = 5", C(switching_gain=5.0)),
-        ("adaptive nu (SPEC form)", C(adaptive=A())),
+        ("adaptive nu (spec form)", C(adaptive=A())),
         ("adaptive nu (paper form)", C(adaptive=A(form="paper"))),
-        ("adaptive nu (SPEC form), cap 10", C(adaptive=A(cap=10.0))),
+        ("adaptive nu (spec form), cap 10", C(adaptive=A(cap=10.0))),
         ("adaptive D", C(adaptive=A(target="switching_gain"))),
     ]
     for scale in (1.0, 10.0):

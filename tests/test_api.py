@@ -123,7 +123,7 @@ def test_settings_defaults():
 
 
 def test_hover_speed_matches_the_papers_29700_rpm():
-    """SPEC §2: 4 k_f w_h^2 = (M+m) g for w_h = 29,700 rpm, within 1e-3."""
+    """docs/spec.md §2: 4 k_f w_h^2 = (M+m) g for w_h = 29,700 rpm, within 1e-3."""
     plant = Plant()
     w = plant.hover_speed
     v, p = plant.vehicle, plant.payload

@@ -1,4 +1,4 @@
-"""The plant's dynamics against an independent symbolic derivation (SPEC §2-3).
+"""The plant's dynamics against an independent symbolic derivation (docs/spec.md §2-3).
 
 Everything the Rust core computes in closed form is re-derived here by sympy from first
 principles, without reusing the core's formulas:
@@ -337,7 +337,7 @@ def test_the_cases_cover_the_stated_ranges(cases):
 
 
 def test_newton_for_the_vehicle_alone_with_the_cable_force(cases):
-    """SPEC §2: M v' = R F_b - M g e3 + F_drag + F_dist + F_cable. The cable pulls the
+    """docs/spec.md §2: M v' = R F_b - M g e3 + F_drag + F_dist + F_cable. The cable pulls the
     vehicle with T r; the swing damping -c theta' is a pair of internal forces at the
     joint: F_d on the payload, perpendicular to the cable with l J^T F_d = -c theta', and
     -F_d on the vehicle."""
@@ -358,7 +358,7 @@ def test_newton_for_the_vehicle_alone_with_the_cable_force(cases):
 
 
 def test_initial_state_quaternion_is_zyx_euler(model):
-    """The API's ZYX Euler angles: R = Rz(yaw) Ry(pitch) Rx(roll) (SPEC §1)."""
+    """The API's ZYX Euler angles: R = Rz(yaw) Ry(pitch) Rx(roll) (docs/spec.md §1)."""
     rng = np.random.default_rng(7)
     a = sp.Symbol("a")
     rx, ry, rz = (

@@ -1,4 +1,4 @@
-"""Controller settings: the robust and adaptive FT-MSSC (paper §2.3-2.4, SPEC §5), named
+"""Controller settings: the robust and adaptive FT-MSSC (paper §2.3-2.4, docs/spec.md §5), named
 presets, and the open-loop input schedule."""
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ class Adaptive:
 
 @dataclass
 class Controller:
-    """The FT-MSSC on all six channels (x, y, z, roll, pitch, yaw). Defaults are SPEC §5's.
+    """The FT-MSSC on all six channels (x, y, z, roll, pitch, yaw). Defaults are docs/spec.md §5's.
 
     Attributes:
         q: powers Q_i = p_i/q_i of the three levels (paper Table 1: 6/10, 15/19, 9/13).
@@ -74,7 +74,7 @@ class Controller:
         a_max: limit on the translational acceleration virtual control [m/s^2].
         swing_gain: payload-offset feedback k_s at the velocity level [1/s]; 0 = off.
         null_space_gain: pull of the actuators toward trim in B's null space K_n [1/s].
-        mass_model: ``"cable_aware"``, ``"vehicle"`` or ``"total"`` (M_nom of SPEC §5).
+        mass_model: ``"cable_aware"``, ``"vehicle"`` or ``"total"`` (M_nom of docs/spec.md §5).
         adaptive: the adaptive law, or None for the robust controller.
         allow_unproven: run settings that break the theorem's conditions (the paper's).
     """
@@ -132,7 +132,7 @@ class Controller:
 
     @classmethod
     def robust(cls, **overrides: Any) -> Controller:
-        """The robust FT-MSSC with SPEC defaults (overrides by keyword)."""
+        """The robust FT-MSSC with the specification's defaults (overrides by keyword)."""
         return cls(**overrides)
 
     @classmethod
@@ -168,7 +168,7 @@ class Controller:
 
 def paper_controller(adaptive: bool = False) -> Controller:
     """The paper's Table 1 and §3 settings: Q = 6/10, 15/19, 9/13, gamma = 1.5, k = 2, 6,
-    50, and none of SPEC's additions (no virtual-control limits, no swing feedback). It
+    50, and none of the specification's additions (no virtual-control limits, no swing feedback). It
     breaks the theorem (gamma > 1): it is accepted with a :class:`TheoryWarning`."""
     return Controller(
         q=(6 / 10, 15 / 19, 9 / 13),

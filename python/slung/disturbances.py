@@ -1,4 +1,4 @@
-"""Seeded disturbance generators (SPEC §6): the schedules the Rust core consumes.
+"""Seeded disturbance generators (docs/spec.md §6): the schedules the Rust core consumes.
 
 Every generator takes a seed, draws every random number from one
 ``numpy.random.default_rng(seed)`` in a documented order, and returns a

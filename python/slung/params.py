@@ -217,7 +217,7 @@ class Settings:
 @dataclass
 class Initial:
     """Initial state. Actuators default to zero tilt with every rotor at the hover trim
-    speed of the total mass, whatever the attitude (SPEC §2).
+    speed of the total mass, whatever the attitude (docs/spec.md §2).
 
     Attributes:
         position: vehicle position [m].

@@ -478,7 +478,7 @@ class Reproduction:
 
 
 def _variants() -> dict[str, Controller]:
-    """Variations of the adaptive law (SPEC §5), each with the robust defaults otherwise."""
+    """Variations of the adaptive law (docs/spec.md §5), each with the robust defaults otherwise."""
     return {
         "adaptive D (switching_gain)": Controller(adaptive=Adaptive(target="switching_gain")),
         "adaptive nu and D (both)": Controller(adaptive=Adaptive(target="both")),
@@ -1033,7 +1033,7 @@ def render_report(
         "there) and `extras.json` (everything else, including every random draw).\n"
     )
     L.append(
-        "Scenarios (SPEC §6): Sim 1 `step` to (3, 2, 1) m; Sim 2 `square` (unit square, "
+        "Scenarios (docs/spec.md §6): Sim 1 `step` to (3, 2, 1) m; Sim 2 `square` (unit square, "
         "a corner every 4 s; the paper's repeated (1,0,0) read as (0,1,0)); Sim 3 "
         "`constant_disturbance` (force M·D, D = (0.1u1, 0.05u2, 0.025u3) m/s²); Sim 4 "
         "`intermittent_disturbance` (Poisson pulses, 0.5/s, U(0.05, 0.3) s, ±5 m/s² per axis). "
@@ -1145,7 +1145,7 @@ def render_report(
     # Table 3
     L.append("## Table 3: payload swing [deg]\n")
     L.append(
-        "Ours: max, mean and RMS of |θ| over the 20 s (SPEC §7), and the residual swing "
+        "Ours: max, mean and RMS of |θ| over the 20 s (docs/spec.md §7), and the residual swing "
         "(max |θ| after the vehicle has arrived at its last target; — if it never arrives). "
         "The paper's 'mean' is far below its RMS (0.092 vs 2.6 deg), which suggests a "
         "signed mean; we give the signed mean too. Sims 3-4: the seed-0 run. Cells: "
@@ -1352,7 +1352,7 @@ def render_report(
     L.append("## The paper's own controller settings\n")
     L.append(
         "Presets `paper` and `paper_adaptive`: Table 1 exactly (Q = 6/10, 15/19, 9/13, "
-        "gamma = 1.5, k = 2, 6, 50), without SPEC's limits on the virtual controls or the "
+        "gamma = 1.5, k = 2, 6, 50), without the specification's limits on the virtual controls or the "
         "swing feedback, on Sim 1. gamma = 1.5 breaks the theorem's 0 < gamma < 1. "
         "Figure: `paper_preset_states.png`.\n"
     )
@@ -1364,8 +1364,8 @@ def render_report(
     if ex["variants"]:
         L.append("## Variations of the adaptive law (reference runs)\n")
         L.append(
-            "SPEC §5: where the adaptation acts. `adaptive` is the paper's law on the "
-            "finite-time gains with SPEC's `sqrt(1+λ²) − 1`; the others adapt the switching "
+            "docs/spec.md §5: where the adaptation acts. `adaptive` is the paper's law on the "
+            "finite-time gains with the specification's `sqrt(1+λ²) − 1`; the others adapt the switching "
             "gain D (learning the disturbance bound), both, or use the paper's "
             "`sqrt(1+λ²)` form. Same defaults otherwise; none tuned to a scenario.\n"
         )

@@ -1,4 +1,4 @@
-"""The paper's four simulations (SPEC §6) as named presets, and scenario files.
+"""The paper's four simulations (docs/spec.md §6) as named presets, and scenario files.
 
 ``preset("step")``, ``"square"``, ``"constant_disturbance"`` and
 ``"intermittent_disturbance"`` are :class:`Scenario` objects; the same four ship as TOML
@@ -643,7 +643,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scen
     for key in ("positions", "attitudes"):
         if key in ref and len(ref[key]) != n:
             raise r.error(f"reference.{key}", ref[key], f"{n} rows (one per reference time)")
-    attitudes = ref.get("attitudes", [[0.0, 0.0, 0.0]] * n)  # level, as SPEC §6
+    attitudes = ref.get("attitudes", [[0.0, 0.0, 0.0]] * n)  # level, as docs/spec.md §6
     reference = r.build("reference", lambda: Waypoints(ref["times"], ref["positions"], attitudes))
 
     init = r.section(data.get("initial", {}), "initial", _INITIAL)

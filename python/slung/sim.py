@@ -66,7 +66,7 @@ def simulate(
     """Simulate one run, entirely in Rust with the GIL released.
 
     Args:
-        plant: the vehicle, payload and limits (default: SPEC's).
+        plant: the vehicle, payload and limits (default: the specification's, docs/spec.md §2).
         control: a :class:`Controller` (closed loop; needs ``reference``), an
             :class:`OpenLoop` actuator-rate schedule, or None (actuators held).
         reference: waypoints for the closed loop.

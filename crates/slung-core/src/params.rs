@@ -1,4 +1,4 @@
-//! Physical parameters with the defaults of SPEC §2 (paper Table 1 where it gives a value).
+//! Physical parameters with the defaults of docs/spec.md §2 (paper Table 1 where it gives a value).
 
 use serde::{Deserialize, Serialize};
 

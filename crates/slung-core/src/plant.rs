@@ -1,4 +1,4 @@
-//! The coupled vehicle-payload dynamics (paper eqs 7-26, SPEC §2-3).
+//! The coupled vehicle-payload dynamics (paper eqs 7-26, docs/spec.md §2-3).
 //!
 //! State layout (all SI, world frame unless noted), `17 + 3n` values:
 //! position p (3), velocity v (3), attitude quaternion (w, x, y, z) (4), body rates (3),
@@ -48,7 +48,7 @@ pub struct Rates {
     pub cable: Vector3<f64>,
     /// Payload acceleration [m/s^2].
     pub payload_accel: Vector3<f64>,
-    /// Cable tension T [N] (SPEC §3).
+    /// Cable tension T [N] (docs/spec.md §3).
     pub tension: f64,
 }
 
@@ -356,7 +356,7 @@ impl Plant {
         let theta_dot = [x[SWING_RATE], x[SWING_RATE + 1]];
         let cable = CableKinematics::new([x[SWING], x[SWING + 1]], theta_dot);
 
-        // Lagrange's equations for q = (p, theta) (paper eq 11, derived afresh; SPEC §3):
+        // Lagrange's equations for q = (p, theta) (paper eq 11, derived afresh; docs/spec.md §3):
         //   (M+m) p'' + m l J theta'' = F - (M+m) g e3 - m l h
         //   m l J^T p'' + m l^2 J^T J theta'' = -c theta' - m l J^T (l h + g e3)
         // with J^T J = diag(cos^2 theta_y, 1). Eliminating p'' (Schur complement) leaves a

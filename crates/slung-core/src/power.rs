@@ -1,4 +1,4 @@
-//! Signed fractional powers `sig^a(z) = sign(z)·|z|^a` (SPEC §1), the controllers' chains'
+//! Signed fractional powers `sig^a(z) = sign(z)·|z|^a` (docs/spec.md §1), the controllers' chains'
 //! one transcendental function, several lanes at a time.
 //!
 //! Why not libm's `pow`: a control sample needs 66 of them, and glibc's scalar `pow`

@@ -1,4 +1,4 @@
-//! Rotor geometry, thrust and reaction torque (paper eqs 2-10, SPEC §2).
+//! Rotor geometry, thrust and reaction torque (paper eqs 2-10, docs/spec.md §2).
 
 use nalgebra::Vector3;
 
@@ -79,7 +79,7 @@ impl Rotors {
         self.to_body(i, [sb, -sa * cb, ca * cb])
     }
 
-    /// Body force F_b [N] and torque tau_b [N m] (SPEC §2; paper eqs 9-10 with spin sign).
+    /// Body force F_b [N] and torque tau_b [N m] (docs/spec.md §2; paper eqs 9-10 with spin sign).
     /// `act` is the actuator state (alpha_1..n, beta_1..n, omega_1..n).
     pub fn wrench(&self, act: &[f64]) -> Wrench {
         let mut sum = WrenchSum::default();

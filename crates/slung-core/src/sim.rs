@@ -1,5 +1,5 @@
 //! The simulation loop: RK4 over plant and controller states, zero-order-hold control,
-//! strided logging and run-time checks (SPEC §4).
+//! strided logging and run-time checks (docs/spec.md §4).
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -94,7 +94,7 @@ impl SimSettings {
     }
 }
 
-/// Initial state in the API's terms (SPEC §2: actuators at hover trim unless given).
+/// Initial state in the API's terms (docs/spec.md §2: actuators at hover trim unless given).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct InitialState {

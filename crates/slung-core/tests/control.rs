@@ -1,4 +1,4 @@
-//! The robust and adaptive FT-MSSC in closed loop (issue 3, item 6; SPEC §5): allocation,
+//! The robust and adaptive FT-MSSC in closed loop (docs/spec.md §5): allocation,
 //! the chain formulas against an independent implementation, the paper's step for both
 //! laws, swing suppression, finite-time character, robustness to a constant force,
 //! adaptive-gain bounds, control rate vs integration step, the `paper` preset and the
@@ -20,7 +20,7 @@ use slung_core::{simulate, Disturbance, PayloadParams, Plant, PlantParams, RunCo
 // helpers
 
 /// The paper's scenario 1: from rest at the origin with attitude (0.3, 0.4, 0.5) rad to
-/// (3, 2, 1) m, level attitude reference, 20 s at SPEC's default 1 ms / 1 kHz.
+/// (3, 2, 1) m, level attitude reference, 20 s at the specification's default 1 ms / 1 kHz.
 const TARGET: [f64; 3] = [3.0, 2.0, 1.0];
 
 fn paper_step(config: MsscConfig) -> RunConfig {
@@ -166,7 +166,7 @@ fn off_trim_state(plant: &Plant) -> Vec<f64> {
     x
 }
 
-/// B of `z3' = f + B U` built here from the wrench Jacobian (SPEC §5): translation rows
+/// B of `z3' = f + B U` built here from the wrench Jacobian (docs/spec.md §5): translation rows
 /// `R dF_b/da / M_nom` with the cable-aware inverse mass, rotation rows `I^-1 dtau_b/da`.
 fn input_matrix(
     plant: &Plant,
@@ -319,7 +319,7 @@ struct Reference {
     scale: f64,
 }
 
-/// SPEC §5's pseudo-code, written out again with `f64::powf` and `signum`, each level fed
+/// docs/spec.md §5's pseudo-code, written out again with `f64::powf` and `signum`, each level fed
 /// the previous level's output of the chain under test (`got`), so that every level is
 /// compared with its own arithmetic only: s1, s2, s3, z2d, z3d, w.
 #[allow(clippy::too_many_arguments)]
@@ -629,7 +629,7 @@ fn robust_step_settles_levels_and_suppresses_swing() {
     let out = run(paper_step(MsscConfig::default()));
     let m = step_metrics(&out);
     println!("robust step: {m:?}");
-    // The bars of issue 3, item 6.
+    // The closed-loop bars the project set itself (docs/control.md §6).
     for (a, t) in m.settle.iter().enumerate() {
         assert!(*t <= 6.0, "axis {a} settles at {t} s");
     }
@@ -652,12 +652,12 @@ fn adaptive_step_meets_its_own_measured_bounds() {
     let out = run(paper_step(adaptive()));
     let m = step_metrics(&out);
     println!("adaptive step: {m:?}");
-    // Honest bounds, a small margin above what the adaptive law (SPEC form, rho = 1,
+    // Honest bounds, a small margin above what the adaptive law (spec form, rho = 1,
     // cap 0.5, no leakage) achieves: measured settle = (5.69, 3.72, 1.82) s, level at
     // 1.41 s, peak swing 14.4 deg, swing after 10 s 0.32 deg, min tension 8.53 N.
     // It is no better than the robust law (4.70, 3.70, 1.94 s; 13.6 deg; 0.15 deg): the
     // gains run to their cap during the transient and the stiffer outer loop leaves a
-    // little more swing (SPEC §5: larger nu, more swing). With cap 10 it is far worse
+    // little more swing (docs/spec.md §5: larger nu, more swing). With cap 10 it is far worse
     // (7.5, 15.4, 1.8 s; 34 deg; 22 deg), see docs/control.md.
     for (a, (t, bound)) in m.settle.iter().zip([6.0, 4.0, 2.0]).enumerate() {
         assert!(*t <= bound, "axis {a} settles at {t} s");
@@ -830,7 +830,7 @@ fn finite_time_metrics(nu: f64) -> FiniteTime {
 #[test]
 fn finite_time_terms_reach_zero_sooner_and_steepen_near_it() {
     // The z channel: vertical motion leaves the hanging payload still and the cable-aware
-    // M_nom is then exactly M + m, so the channel is the chain of SPEC §5 on a clean
+    // M_nom is then exactly M + m, so the channel is the chain of docs/spec.md §5 on a clean
     // triple integrator (drag aside) with no payload coupling to mask it.
     let lin = finite_time_metrics(0.0);
     // The linear law (nu = 0) converges exponentially: its slope settles to a constant,
@@ -973,12 +973,12 @@ fn position_settles_under_a_constant_force_on_the_vehicle() {
     }
 }
 
-/// SPEC §5: with limits binding, attitude has priority. A large late force pulse (0.3 s of
+/// docs/spec.md §5: with limits binding, attitude has priority. A large late force pulse (0.3 s of
 /// M x 10 m/s^2 on every axis at t = 12 s) drives every tilt to its limit; the actuators
 /// at a limit are left out, the rotor speeds serve the part of the demand they can reach
 /// (all of the rotational part), and the attitude holds (measured: rotational scale 1
 /// throughout, 0.016 deg;
-/// SPEC's prototype without priority lost 41 deg; with a single scale over all actuators
+/// the specification's prototype without priority lost 41 deg; with a single scale over all actuators
 /// the rotational scale fell to 0 for ~0.2 s).
 #[test]
 fn attitude_keeps_priority_under_a_large_late_pulse() {
@@ -1128,7 +1128,7 @@ fn control_at_1_khz_is_close_to_control_at_every_finer_step() {
 // 9. the paper preset
 
 /// `slung.control.paper_controller()`: Table 1 (Q = 6/10, 15/19, 9/13, gamma = 1.5),
-/// k = 2, 6, 50 (paper §3), none of SPEC's additions (no virtual-control limits, which the
+/// k = 2, 6, 50 (paper §3), none of the specification's additions (no virtual-control limits, which the
 /// validation wants finite, hence 1e6; no swing feedback), accepted despite the theorem.
 fn paper_preset() -> MsscConfig {
     MsscConfig {
@@ -1164,7 +1164,7 @@ fn paper_preset_is_refused_without_allow_unproven_and_reported_with_it() {
 
     // With it, the run is reported, not a crash: the actuators saturate from t = 0, the
     // cable goes slack (measured from 8.55 s) and the vehicle leaves the 100 m
-    // max_position box (Diverged, position.z, measured at 12.68 s; SPEC's prototype
+    // max_position box (Diverged, position.z, measured at 12.68 s; the specification's prototype
     // diverged at 7.5 s). Small changes of the allocation move these times a lot (a
     // swing singularity at 2.24 s with an earlier version): the run is chaotic.
     let out = run(paper_step(paper_preset()));
@@ -1180,7 +1180,7 @@ fn paper_preset_is_refused_without_allow_unproven_and_reported_with_it() {
     };
     assert!(time > 1.0 && time < 20.0, "reported at {time} s");
     // What breaks it is the lifted virtual-control limits, made fatal by gamma (measured,
-    // docs/control.md §10): gamma = 1.5 with SPEC's v_max = 1, a_max = 1.5 runs 20 s
+    // docs/control.md §10): gamma = 1.5 with the specification's v_max = 1, a_max = 1.5 runs 20 s
     // without failure; gamma = 0.9 without limits ends with a slack cable but on target;
     // the preset with k_s = 2 hits the swing singularity at 3.39 s.
 }

@@ -1,4 +1,4 @@
-//! Physical properties of the plant and its integrator (issue 2, item 5; SPEC §2-4):
+//! Physical properties of the plant and its integrator (docs/spec.md §2-4):
 //! energy conservation and the energy-power balance, RK4 order, hover trim, the
 //! small-swing frequency, cable tension, actuator limits, failure reporting and rotor
 //! counts. Every run goes through the public `Simulation` API, so the tests exercise the

@@ -1,4 +1,4 @@
-//! Weighted minimum-norm allocation with a null-space pull and attitude priority (SPEC §5).
+//! Weighted minimum-norm allocation with a null-space pull and attitude priority (docs/spec.md §5).
 
 /// The 6 x 3n input matrix B of `z3' = f + B U + d`, one column per actuator.
 pub type InputMatrix = Vec<[f64; 6]>;

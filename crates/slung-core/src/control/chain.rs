@@ -1,4 +1,4 @@
-//! One channel's third-order sliding-surface chain (paper eqs 41, 42, 46, 48, 55; SPEC §5).
+//! One channel's third-order sliding-surface chain (paper eqs 41, 42, 46, 48, 55; docs/spec.md §5).
 
 use crate::math::sat;
 use crate::power::{Exponents, SignedLog};

@@ -1,5 +1,5 @@
 //! The robust and adaptive finite-time multi-surface sliding mode controllers
-//! (paper §2.3-2.4, SPEC §5): configuration, chain, allocation and the sampled controller.
+//! (paper §2.3-2.4, docs/spec.md §5): configuration, chain, allocation and the sampled controller.
 
 mod allocation;
 mod chain;
@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{non_negative, positive, Result, SlungError};
 
-/// How the translational channels map force rates to jerk (SPEC §5, `M_nom`).
+/// How the translational channels map force rates to jerk (docs/spec.md §5, `M_nom`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum MassModel {
@@ -98,7 +98,7 @@ impl AdaptiveConfig {
     }
 }
 
-/// Settings of the FT-MSSC (SPEC §5 defaults).
+/// Settings of the FT-MSSC (docs/spec.md §5 defaults).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MsscConfig {

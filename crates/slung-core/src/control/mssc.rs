@@ -248,7 +248,7 @@ impl Mssc {
         }
     }
 
-    /// The six chains at state x (errors of SPEC §5: translation z = (p - p_ref, v, a),
+    /// The six chains at state x (errors of docs/spec.md §5: translation z = (p - p_ref, v, a),
     /// rotation z = (log(R_ref^T R), w, w')). `states` are the controller's own states.
     pub fn chains(
         &self,
@@ -271,7 +271,7 @@ impl Mssc {
     ) -> [ChainOutput; CHANNELS] {
         let (p_ref, r_ref) = self.reference.at(t);
         let attitude_error = log_so3(&(r_ref.transpose() * rates.rotation));
-        // Swing feedback (SPEC §5): the vehicle moves toward the payload's horizontal offset.
+        // Swing feedback (docs/spec.md §5): the vehicle moves toward the payload's horizontal offset.
         let offset = rates.cable * (self.config.swing_gain * self.cable_length);
         let inputs: [ChainInput; CHANNELS] = std::array::from_fn(|c| {
             let (z, z2d_offset) = if c < 3 {
@@ -299,7 +299,7 @@ impl Mssc {
         )
     }
 
-    /// Derivatives of the adaptive gains (paper eqs 60, 69, 74 with SPEC's leakage and
+    /// Derivatives of the adaptive gains (paper eqs 60, 69, 74 with the specification's leakage and
     /// cap), written into `out[..n_states()]`.
     pub fn state_derivative(
         &self,
