@@ -391,11 +391,11 @@ class Controller:
     ref_rotations: list[np.ndarray]
 
 
-def make_controller(control: dict[str, Any]) -> Controller:
-    """The controller of a config's ``control`` dict (robust FT-MSSC only)."""
-    if control.get("kind") != "mssc":
-        raise ValueError("the numpy baseline implements the closed loop (control.kind 'mssc')")
-    c, ref = control["config"], control["reference"]
+def make_controller(c: dict[str, Any], ref: dict[str, Any]) -> Controller:
+    """The controller of a config's ``controller`` and ``reference`` blocks (robust FT-MSSC
+    tracking waypoints only)."""
+    if c.get("kind") != "mssc" or ref.get("kind", "waypoints") != "waypoints":
+        raise ValueError("the numpy baseline implements the FT-MSSC tracking waypoints")
     if c.get("adaptive") is not None:
         raise ValueError("the numpy baseline implements the robust FT-MSSC only")
     attitudes = ref.get("attitudes") or [[0.0, 0.0, 0.0]] * len(ref["times"])
@@ -574,7 +574,7 @@ def control_sample(
         "u": u,
         "saturated": saturated,
         "reference": reference_at(ctrl, t)[0],
-        "sliding": s.ravel(),
+        "sliding": s,
         "z2d": z2d,
         "z3d": z3d,
         "w": w,
@@ -613,10 +613,10 @@ def simulate_baseline(config: dict[str, Any]) -> dict[str, np.ndarray]:
     """Run a closed-loop configuration (the dict of ``slung.sim.run_config``, robust
     controller) and return the logged arrays, shaped like ``slung._core.simulate``'s
     ``fields`` (``time`` (N,), ``position`` (N, 3), ..., ``actuators``/``u`` (N, 3n),
-    ``sliding`` (N, 18)), plus ``final_state``, ``steps`` and ``min_tension``; a run that
+    ``sliding`` (N, 6, 3)), plus ``final_state``, ``steps`` and ``min_tension``; a run that
     diverges stops early, as in Rust, and adds ``failure_time``."""
     plant = make_plant(config["plant"])
-    ctrl = make_controller(config["control"])
+    ctrl = make_controller(config["controller"], config["reference"])
     settings, dist = config["settings"], config["disturbance"]
     dt, hold = settings["dt"], settings["control_period"]
     steps = math.floor(settings["duration"] / dt + 0.5)

@@ -393,7 +393,7 @@ def test_the_gil_is_released_during_simulate():
             counts[0] += 1
 
     config = {
-        "control": {"kind": "open_loop"},
+        "controller": {"kind": "open_loop"},
         "settings": {"duration": 20.0, "dt": 1e-4, "control_period": 1e-4, "log_every": 10**6},
     }
     watcher = threading.Thread(target=watch, daemon=True)
@@ -403,7 +403,7 @@ def test_the_gil_is_released_during_simulate():
     finally:
         stop.set()
         watcher.join()
-    assert raw["steps"] == 200_000 and raw["failure"] is None
+    assert raw["steps"] == 200_000 and raw["error"] is None
     final = len(calls)
     assert final >= 50
     between = {n for n in seen if 0 < n < final}

@@ -52,8 +52,8 @@ def test_reduce_keeps_only_the_summaries():
 
 def test_thread_count_does_not_change_results():
     configs = [run_config(**spec) for spec in runs(4)]
-    one = _core.simulate_batch(configs, 1)
-    two = _core.simulate_batch(configs, 2)
+    one, _ = _core.simulate_batch(configs, 1)
+    two, _ = _core.simulate_batch(configs, 2)
     for a, b in zip(one, two):
         np.testing.assert_array_equal(a["final_state"], b["final_state"])
 
@@ -71,8 +71,9 @@ def test_a_diverging_run_is_returned_with_its_status_not_raised():
 def test_a_bad_configuration_names_its_index():
     configs = [run_config(**spec) for spec in runs(3)]
     configs[2]["settings"]["dt"] = -1.0
-    with pytest.raises(slung.ParameterError, match=r"configs\[2\]\.settings\.dt"):
+    with pytest.raises(slung.ParameterError, match=r"^run 2: settings\.dt = -1\.0") as err:
         _core.simulate_batch(configs, 2)
+    assert err.value.parameter == "settings.dt"
 
 
 def test_progress_moves_chunk_by_chunk(monkeypatch):

@@ -62,45 +62,45 @@ def expect_parameter_error(call, name: str, *expected: str) -> ParameterError:
 
 # --------------------------------------------------------------------------- the list
 CASES = [
-    ("negative vehicle mass", lambda: Vehicle(mass=-1.0), "vehicle.mass", "> 0"),
-    ("zero vehicle mass", lambda: Vehicle(mass=0.0), "vehicle.mass", "> 0"),
-    ("negative payload mass", lambda: Payload(mass=-0.5), "payload.mass", "> 0"),
-    ("zero cable length", lambda: Payload(length=0.0), "payload.length", "> 0"),
-    ("negative damping", lambda: Payload(damping=-0.1), "payload.damping", ">= 0"),
+    ("negative vehicle mass", lambda: Vehicle(mass=-1.0), "plant.vehicle.mass", "> 0 [kg]"),
+    ("zero vehicle mass", lambda: Vehicle(mass=0.0), "plant.vehicle.mass", "> 0"),
+    ("negative payload mass", lambda: Payload(mass=-0.5), "plant.payload.mass", "> 0"),
+    ("zero cable length", lambda: Payload(length=0.0), "plant.payload.length", "> 0 [m]"),
+    ("negative damping", lambda: Payload(damping=-0.1), "plant.payload.damping", ">= 0"),
     (
         "NaN inertia",
         lambda: Vehicle(inertia=(math.nan, 0.02, 0.04)),
-        "vehicle.inertia[xx]",
+        "plant.vehicle.inertia[0] = nan",
         "finite",
         "> 0",
     ),
     (
         "negative inertia",
         lambda: Vehicle(inertia=(0.02, -0.02, 0.04)),
-        "vehicle.inertia[yy]",
+        "plant.vehicle.inertia[1] = -0.02",
         "> 0",
     ),
     (
         "reversed rotor-speed limits",
-        lambda: Limits(omega_min=3000.0, omega_max=2000.0),
-        "limits.omega_max",
-        "> limits.omega_min = 3000",
+        lambda: run(plant=Plant(limits=Limits(omega_min=3000.0, omega_max=2000.0))),
+        "plant.limits.omega_max",
+        "> plant.limits.omega_min = 3000.0",
     ),
-    ("tilt limit beyond 90 deg", lambda: Limits(tilt_max=2.0), "limits.tilt_max", "(0, 1.57"),
-    ("one rotor", lambda: Vehicle(n_rotors=1), "vehicle.n_rotors", "2..=64"),
-    ("65 rotors", lambda: Vehicle(n_rotors=65), "vehicle.n_rotors", "2..=64"),
-    ("fractional rotor count", lambda: Vehicle(n_rotors=2.5), "vehicle.n_rotors", "2..=64"),
-    ("negative rotor count", lambda: Vehicle(n_rotors=-4), "vehicle.n_rotors", "2..=64"),
-    ("zero gravity", lambda: Plant(gravity=0.0), "gravity", "> 0"),
-    ("inertia of 2 floats", lambda: Vehicle(inertia=(0.02, 0.02)), "vehicle.inertia", "3"),
-    ("inertia of 4 floats", lambda: Vehicle(inertia=(0.02,) * 4), "vehicle.inertia", "3"),
+    ("tilt limit beyond 90 deg", lambda: Limits(tilt_max=2.0), "plant.limits.tilt_max", "(0, 1.57"),
+    ("one rotor", lambda: Vehicle(n_rotors=1), "plant.vehicle.n_rotors", "2..=64"),
+    ("65 rotors", lambda: Vehicle(n_rotors=65), "plant.vehicle.n_rotors", "2..=64"),
+    ("fractional rotor count", lambda: Vehicle(n_rotors=2.5), "plant.vehicle.n_rotors", "2..=64"),
+    ("negative rotor count", lambda: Vehicle(n_rotors=-4), "plant.vehicle.n_rotors", "2..=64"),
+    ("zero gravity", lambda: Plant(gravity=0.0), "plant.gravity", "> 0"),
+    ("inertia of 2 floats", lambda: Vehicle(inertia=(0.02, 0.02)), "plant.vehicle.inertia", "3"),
+    ("inertia of 4 floats", lambda: Vehicle(inertia=(0.02,) * 4), "plant.vehicle.inertia", "3"),
     ("initial euler of 4", lambda: Initial(euler=(0.0, 0.0, 0.0, 0.0)), "initial.euler", "3"),
     ("initial swing of 3", lambda: Initial(swing=(0.0, 0.0, 0.0)), "initial.swing", "2"),
     ("NaN initial euler", lambda: Initial(euler=(0.0, math.nan, 0.0)), "initial.euler", "finite"),
     (
         "schedule rows of the wrong width",
         lambda: run(control=OpenLoop(Schedule([0.0, 1.0], [[0.0] * 12, [0.0] * 11]))),
-        "control.schedule.values[1]",
+        "controller.schedule.values[1]",
         "12 values",
     ),
     (
@@ -112,7 +112,7 @@ CASES = [
     (
         "decreasing schedule times",
         lambda: run(control=OpenLoop(Schedule([1.0, 0.5], [[0.0] * 12] * 2))),
-        "control.schedule.times[1]",
+        "schedule.times[1]",
         "increasing",
     ),
     (
@@ -124,14 +124,14 @@ CASES = [
     (
         "initial rotor speed above the limit",
         lambda: run(initial=Initial(actuators=(0.0,) * 8 + (1e4,) * 4)),
-        "rotor_speed[0]",
-        "actuator limits",
+        "initial.actuators[8] = 10000.0",
+        "rotor_speed[0]: the actuator limits",
     ),
     (
         "initial swing at the singularity",
         lambda: run(initial=Initial(swing=(0.0, math.pi / 2))),
-        "theta_y",
-        "pi/2",
+        "initial.swing[1]",
+        "singular at +-pi/2",
     ),
     ("zero dt", lambda: run(settings=Settings(dt=0.0, duration=0.01)), "settings.dt", "> 0"),
     ("negative dt", lambda: run(settings=Settings(dt=-1e-3, duration=0.01)), "settings.dt", "> 0"),
@@ -151,9 +151,9 @@ CASES = [
     ("zero log stride", lambda: Settings(log_every=0), "settings.log_every", ">= 1"),
     (
         "negative duration",
-        lambda: run(settings=Settings(duration=-1.0)),
+        lambda: Settings(duration=-1.0),
         "settings.duration",
-        ">= 0",
+        "> 0 [s]",
     ),
     ("gamma = 0", lambda: Controller(gamma=0.0), "controller.gamma", "> 0"),
     ("Q = 0", lambda: Controller(q=(0.0, 0.7, 0.7)), "controller.q[0]", "> 0"),
@@ -165,7 +165,7 @@ CASES = [
         "> 0",
     ),
     ("negative k", lambda: Controller(k=(2.0, -6.0, 50.0)), "controller.k[1]", "> 0"),
-    ("NaN k", lambda: Controller(k=(math.nan, 6.0, 50.0)), "controller.k[0]", "finite"),
+    ("NaN k", lambda: Controller(k=(math.nan, 6.0, 50.0)), "controller.k[0] = nan", "finite"),
     ("negative nu", lambda: Controller(nu=(0.1, 0.1, -0.1)), "controller.nu[2]", ">= 0"),
     ("zero v_max", lambda: Controller(v_max=0.0), "controller.v_max", "> 0"),
     (
@@ -185,7 +185,7 @@ CASES = [
     (
         "tilt=False with a Controller",
         lambda: closed_loop(plant=Plant(vehicle=Vehicle(tilt=False))),
-        "vehicle.tilt",
+        "plant.vehicle.tilt",
         "tilting rotors",
     ),
     (
@@ -193,7 +193,7 @@ CASES = [
         lambda: simulate(control=Controller(), settings=Settings(**TINY)),
         "reference",
     ),
-    ("mass given as text", lambda: Vehicle(mass="heavy"), "vehicle.mass", "a number"),
+    ("mass given as text", lambda: Vehicle(mass="heavy"), "plant.vehicle.mass", "a finite number"),
 ]
 
 
@@ -204,10 +204,11 @@ def test_bad_input_raises_a_parameter_error_naming_it(case):
 
 
 def test_error_attributes():
-    err = expect_parameter_error(lambda: Vehicle(mass=-2.0), "vehicle.mass")
-    assert err.parameter == "vehicle.mass"
-    assert err.value == "-2"
-    assert err.expected == "a finite number > 0"
+    err = expect_parameter_error(lambda: Vehicle(mass=-2.0), "plant.vehicle.mass")
+    assert err.parameter == "plant.vehicle.mass"
+    assert err.value == -2.0
+    assert err.expected == "a finite number > 0 [kg]"
+    assert str(err) == "plant.vehicle.mass = -2.0: expected a finite number > 0 [kg]"
 
 
 def test_boundary_layer_zero_is_fine_without_switching():
@@ -233,42 +234,81 @@ def test_the_hierarchy():
 
 # --------------------------------------------------------------------------- raw configs
 def raw(**blocks):
-    blocks.setdefault("control", {"kind": "open_loop"})
     blocks.setdefault("settings", dict(TINY))
     return blocks
 
 
 @pytest.mark.parametrize(
-    "config, fragment",
+    "config, parameter, message",
     [
-        (raw(plant={"vehicle": {"mas": 5.0}}), "unknown field `mas`"),
-        (raw(plant={"payload": {"mass": 1.0, "lenght": 1.0}}), "unknown field `lenght`"),
-        (raw(settings={"dt": 1e-3, "stride": 2}), "unknown field `stride`"),
-        (raw(initial={"eulr": [0, 0, 0]}), "unknown field `eulr`"),
-        (raw(bogus=1), "unknown field `bogus`"),
-        (raw(control={"kind": "open_loop", "schedul": {}}), "schedul"),
-        (raw(control={"kind": "pid"}), "unknown variant `pid`"),
-        ({"plant": {}}, "missing field `control`"),
-        # Wrong shapes and types in a raw dict say what was expected (the Python parameter
-        # objects catch these first and name the field).
-        (raw(plant={"vehicle": {"inertia": [1.0, 2.0]}}), "length 3"),
-        (raw(plant={"vehicle": {"mass": "five"}}), "real number"),
-        (5, "config"),
-        (None, "config"),
+        (
+            raw(plant={"vehicle": {"mas": 5.0}}),
+            "plant.vehicle.mas",
+            "unknown key 'plant.vehicle.mas' in [plant.vehicle]: expected one of mass, inertia",
+        ),
+        (
+            raw(plant={"payload": {"mass": 1.0, "lenght": 1.0}}),
+            "plant.payload.lenght",
+            "unknown key 'plant.payload.lenght'",
+        ),
+        (raw(settings={"dt": 1e-3, "stride": 2}), "settings.stride", "in [settings]"),
+        (raw(initial={"eulr": [0, 0, 0]}), "initial.eulr", "unknown key"),
+        (raw(bogus=1), "bogus", "unknown key 'bogus' in the configuration"),
+        (raw(controller={"kind": "open_loop", "schedul": {}}), "controller.schedul", "schedule"),
+        (
+            raw(controller={"kind": "pid"}),
+            "controller.kind",
+            "controller.kind = 'pid': expected one of 'open_loop', 'mssc'",
+        ),
+        (
+            raw(plant={"vehicle": {"inertia": [1.0, 2.0]}}),
+            "plant.vehicle.inertia",
+            "plant.vehicle.inertia = [1.0, 2.0]: expected 3 numbers, each > 0 [kg m^2]",
+        ),
+        (
+            raw(plant={"vehicle": {"mass": "five"}}),
+            "plant.vehicle.mass",
+            "plant.vehicle.mass = 'five': expected a finite number > 0 [kg]",
+        ),
+        (
+            raw(settings={"stop_on_slack": "false"}),
+            "settings.stop_on_slack",
+            "settings.stop_on_slack = 'false': expected True or False",
+        ),
+        (
+            raw(controller={"kind": "mssc", "gamma": "x"}),
+            "controller.gamma",
+            "controller.gamma = 'x': expected a finite number > 0",
+        ),
+        (
+            raw(initial={"position": {3.0: 0, 1.0: 0, 2.0: 0}}),
+            "initial.position",
+            "initial.position = {3.0: 0, 1.0: 0, 2.0: 0}: expected 3 numbers [m]",
+        ),
+        (raw(plant={"vehicle": {"mass": b"5"}}), "plant.vehicle.mass", "= b'5': expected"),
+        (raw(plant={"vehicle": {"n_rotors": "6"}}), "plant.vehicle.n_rotors", "an integer"),
+        (5, "configuration", "configuration = 5: expected a table"),
+        (None, "configuration", "configuration = None: expected a table"),
     ],
 )
-def test_raw_config_errors_are_parameter_errors(config, fragment):
+def test_raw_config_errors_name_the_parameter_by_its_path(config, parameter, message):
     with pytest.raises(ParameterError) as info:
         _core.simulate(config)
-    assert fragment in str(info.value), str(info.value)
+    assert info.value.parameter == parameter
+    assert message in str(info.value), str(info.value)
 
 
-def test_the_unknown_key_names_the_allowed_keys():
-    with pytest.raises(ParameterError) as info:
-        _core.simulate(raw(plant={"vehicle": {"mas": 5.0}}))
-    message = str(info.value)
-    for key in ("mass", "inertia", "arm_length", "n_rotors"):
-        assert f"`{key}`" in message
+def test_deep_or_cyclic_input_is_refused_before_conversion():
+    deep: dict = {}
+    node = deep
+    for _ in range(100):
+        node["plant"] = {}
+        node = node["plant"]
+    cyclic: list = []
+    cyclic.append(cyclic)
+    for config in (deep, {"plant": {"vehicle": {"inertia": cyclic}}}):
+        with pytest.raises(ParameterError, match="nested at most 32 levels"):
+            _core.simulate(config)
 
 
 @pytest.mark.parametrize(
@@ -281,10 +321,10 @@ def test_the_unknown_key_names_the_allowed_keys():
             lambda: _core.plant_derivative({}, np.zeros(29), np.zeros(12), None, [1.0] * 4),
             "torque",
         ),
-        (lambda: _core.validate_plant({"vehicle": {"k_f": -1.0}}), "vehicle.k_f"),
-        (lambda: _core.hover_speed({"payload": {"mass": -1.0}}), "payload.mass"),
+        (lambda: _core.hover_speed({"vehicle": {"k_f": -1.0}}), "plant.vehicle.k_f"),
+        (lambda: _core.hover_speed({"payload": {"mass": -1.0}}), "plant.payload.mass"),
         (lambda: _core.initial_state({}, {"actuators": [0.0]}), "initial.actuators"),
-        (lambda: _core.validate_controller({"gamma": math.nan}), "controller.gamma"),
+        (lambda: _core.controller_violations({"gamma": math.nan}), "controller.gamma"),
     ],
 )
 def test_low_level_functions_name_the_bad_argument(call, name):
@@ -325,15 +365,15 @@ def bad_values(rng: random.Random):
 
 
 FUZZ_TARGETS = {
-    "vehicle.mass": lambda v: Vehicle(mass=v),
-    "vehicle.arm_length": lambda v: Vehicle(arm_length=v),
-    "vehicle.inertia": lambda v: Vehicle(inertia=(0.02, v, 0.04)),
-    "vehicle.k_f": lambda v: Vehicle(k_f=v),
-    "vehicle.n_rotors": lambda v: Vehicle(n_rotors=v),
-    "payload.length": lambda v: Payload(length=v),
-    "payload.mass": lambda v: Payload(mass=v),
-    "limits.omega_min": lambda v: Limits(omega_min=v),
-    "limits.tilt_max": lambda v: Limits(tilt_max=v),
+    "plant.vehicle.mass": lambda v: Vehicle(mass=v),
+    "plant.vehicle.arm_length": lambda v: Vehicle(arm_length=v),
+    "plant.vehicle.inertia": lambda v: Vehicle(inertia=(0.02, v, 0.04)),
+    "plant.vehicle.k_f": lambda v: Vehicle(k_f=v),
+    "plant.vehicle.n_rotors": lambda v: Vehicle(n_rotors=v),
+    "plant.payload.length": lambda v: Payload(length=v),
+    "plant.payload.mass": lambda v: Payload(mass=v),
+    "plant.limits.omega_min": lambda v: Limits(omega_min=v),
+    "plant.limits.tilt_max": lambda v: Limits(tilt_max=v),
     "settings.dt": lambda v: run(settings=Settings(dt=v, duration=0.01)),
     "settings.control_period": lambda v: run(settings=Settings(control_period=v, duration=0.01)),
     "settings.log_every": lambda v: run(settings=Settings(log_every=v, duration=0.01)),

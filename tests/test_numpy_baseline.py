@@ -70,7 +70,7 @@ def _speed_error_by_time(rust: dict[str, np.ndarray], other: dict[str, np.ndarra
 
 def compare(config):
     rust = _core.simulate(config)
-    assert rust["failure"] is None
+    assert rust["error"] is None
     base = nb.simulate_baseline(config)
     fields = rust["fields"]
     for name, value in base.items():

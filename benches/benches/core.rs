@@ -2,10 +2,12 @@
 //! full 20 s closed-loop scenario. Run with `cargo bench -p slung-bench`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use slung_core::control::{Mssc, MsscConfig, Waypoints};
+use slung_core::control::{Mssc, MsscConfig};
+use slung_core::reference::{ReferenceSpec, Waypoints};
 use slung_core::rk4::Rk4;
-use slung_core::sim::{ControlSpec, InitialState, RunConfig, SimSettings};
-use slung_core::{simulate, Disturbance, Plant, PlantParams};
+use slung_core::{
+    simulate, ControllerSpec, Disturbance, InitialState, Plant, PlantParams, RunConfig, SimSettings,
+};
 
 fn step_reference() -> Waypoints {
     Waypoints {
@@ -52,7 +54,8 @@ fn controller_sample(c: &mut Criterion) {
     let plant = Plant::new(PlantParams::default()).unwrap();
     let x = generic_state(&plant);
     let rates = plant.rates(&x, &Disturbance::default());
-    let mut mssc = Mssc::new(MsscConfig::default(), &step_reference(), &plant).unwrap();
+    let reference = ReferenceSpec::Waypoints(step_reference()).build();
+    let mut mssc = Mssc::new(MsscConfig::default(), reference, &plant).unwrap();
     c.bench_function("controller sample", |b| {
         b.iter(|| {
             let s = mssc.sample(0.0, black_box(&x), &rates, &[], &plant, 1e-3);
@@ -72,11 +75,9 @@ fn full_scenario(c: &mut Criterion) {
             euler: [0.3, 0.4, 0.5],
             ..InitialState::default()
         },
-        disturbance: Default::default(),
-        control: ControlSpec::Mssc {
-            config: MsscConfig::default(),
-            reference: step_reference(),
-        },
+        reference: Some(ReferenceSpec::Waypoints(step_reference())),
+        controller: ControllerSpec::Mssc(MsscConfig::default()),
+        ..RunConfig::default()
     };
     let mut group = c.benchmark_group("scenario");
     group.sample_size(10);

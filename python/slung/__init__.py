@@ -14,6 +14,7 @@ from .batch import simulate_batch
 from .control import Adaptive, Controller, OpenLoop, paper_controller
 from .errors import (
     DivergenceError,
+    Interrupted,
     ParameterError,
     SimulationError,
     SimulationInterrupted,
@@ -24,8 +25,9 @@ from .errors import (
     TheoryWarning,
 )
 from .params import Initial, Limits, Payload, Plant, Settings, Vehicle, paper_initial
-from .result import Result
+from .result import Result, Status
 from .schedules import Disturbance, Schedule, Waypoints
+from .schema import json_schema as schema
 from .sim import simulate
 
 __all__ = [
@@ -33,6 +35,7 @@ __all__ = [
     "Controller",
     "Disturbance",
     "DivergenceError",
+    "Interrupted",
     "Initial",
     "Limits",
     "OpenLoop",
@@ -47,6 +50,7 @@ __all__ = [
     "SlackCableError",
     "SlackCableWarning",
     "SlungError",
+    "Status",
     "SwingSingularityError",
     "TheoryWarning",
     "Vehicle",
@@ -55,5 +59,6 @@ __all__ = [
     "paper_controller",
     "paper_initial",
     "simulate",
+    "schema",
     "simulate_batch",
 ]

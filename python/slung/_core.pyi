@@ -1,10 +1,14 @@
 """Stub of ``slung._core``, the compiled PyO3 binding of the Rust crate ``slung-core``.
 
-The binding only converts and maps errors; all physics lives in Rust. Configuration
-blocks are plain mappings whose keys and defaults are those of :func:`defaults` (SI units
-throughout, angles in radians); an unknown key, a missing required key or a value of the
-wrong type raises :class:`slung.errors.ParameterError`, and so does a value outside its
-allowed range (the message names the parameter and the range).
+The binding only converts and maps errors; all physics lives in Rust. A run configuration
+is a mapping of blocks -- ``plant``, ``settings``, ``initial``, ``disturbance``, ``wind``,
+``reference``, ``controller`` -- whose fields, defaults, units and ranges are listed by
+:func:`schema` (the paths are those of the scenario files: ``plant.vehicle.mass``,
+``controller.adaptive.cap``, ``settings.duration``). The core checks a whole
+configuration in one call: an unknown key, a value of the wrong type or out of range
+raises :class:`slung.errors.ParameterError` naming the parameter by its path, the value
+as given and what is allowed. Plain data only: strings, bytes, sets and other objects are
+refused where numbers are expected; input nested deeper than 32 levels is refused.
 
 Plant state layout (``17 + 3n`` values for ``n`` rotors, world frame unless noted):
 ``[0:3]`` position p [m], ``[3:6]`` velocity v [m/s], ``[6:10]`` attitude quaternion
@@ -14,21 +18,24 @@ Plant state layout (``17 + 3n`` values for ``n`` rotors, world frame unless note
 """
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, TypedDict
+from typing import Any, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "Run",
     "__version__",
+    "controller_violations",
     "defaults",
     "hover_speed",
     "initial_state",
     "plant_derivative",
+    "run_statuses",
+    "schema",
     "simulate",
     "simulate_batch",
-    "validate_controller",
-    "validate_plant",
+    "validate_config",
 ]
 
 __version__: str
@@ -57,65 +64,78 @@ def simulate(
     """Run one simulation, entirely in Rust with the GIL released.
 
     Args:
-        config: the run, a mapping with keys ``plant``, ``settings``, ``initial``,
-            ``disturbance`` (each optional, defaults as in :func:`defaults`) and
-            ``control`` (required): ``{"kind": "open_loop", "schedule": {"times": [...],
-            "values": [[...3n actuator rates: rad/s, rad/s, rad/s^2...], ...]}}`` or
-            ``{"kind": "mssc", "config": {...controller...}, "reference": {"times": [s],
-            "positions": [[m, m, m], ...], "attitudes": [[rad, rad, rad], ...]}}``.
-            ``disturbance`` holds ``force`` [N, world frame] and ``torque`` [N m, body
-            frame] schedules of width 3.
+        config: the run configuration (see the module docstring and :func:`schema`).
         progress: called as ``progress(done, total)`` (integration steps) about 100 times
             with strictly increasing ``done``, holding the GIL; returning ``False`` stops
-            the run with a ``SimulationInterrupted`` failure (Ctrl-C does the same) and it
-            is not called again; an exception it raises stops the run and propagates.
+            the run as interrupted and it is not called again; an exception it raises
+            stops the run and propagates. Ctrl-C stops the run within milliseconds.
 
     Returns:
-        A dict: ``fields`` (name -> numpy float64 array: ``time`` (N,) [s], ``position``,
-        ``velocity``, ``euler``, ``body_rate``, ``payload_position`` (N, 3), ``swing``,
-        ``swing_rate`` (N, 2), ``tension`` (N,) [N], ``actuators``, ``u``, ``saturated``
-        (N, 3n; saturated is 0.0/1.0), plus the controller's signals in closed loop),
-        ``failure`` (None, or a dict with ``kind`` -- the ``slung.errors`` class name --,
-        ``message``, ``time`` [s], ``state``, ``value``), ``slack_time`` (first time [s]
-        the tension was negative, or None), ``min_tension`` [N], ``steps`` (integration
-        steps taken) and ``final_state`` (plant then controller states).
+        The outcome: ``fields`` (name -> numpy array of shape (N, *field shape); flags as
+        booleans), ``schema`` (name -> ``unit``, ``labels``, ``shape``, ``flag``,
+        ``description``), ``status`` (``"ok"``, ``"diverged"``, ``"slack_cable"`` or
+        ``"interrupted"``), ``error`` (the :mod:`slung.errors` exception of a failure, not
+        raised, with ``time``, ``state``, ``value``; or None), ``keyboard_interrupt``
+        (Ctrl-C stopped the run), ``slack_time`` (first time [s] the tension was negative,
+        or None), ``min_tension`` [N], ``steps`` (integration steps taken) and
+        ``final_state`` (plant then controller states).
 
     Raises:
-        slung.errors.ParameterError: the configuration is invalid (nothing was run).
+        slung.errors.ParameterError: the configuration is invalid (nothing was run), or
+            its whole log would exceed ``settings.max_log_bytes``.
     """
 
 def simulate_batch(
     configs: Sequence[Mapping[str, Any]],
     threads: int = 0,
-) -> list[dict[str, Any]]:
+) -> tuple[list[dict[str, Any] | None], bool]:
     """Run many configurations (each as for :func:`simulate`) across ``threads`` worker
     threads (0: one per core), entirely in Rust with the GIL released.
 
     Returns:
-        One outcome dict per configuration, in order, each exactly what :func:`simulate`
-        returns for that configuration alone.
+        The outcome of each configuration, in order, each exactly what :func:`simulate`
+        returns for it alone (None for a run Ctrl-C kept from starting), and whether
+        Ctrl-C stopped the batch (running runs then end as interrupted).
 
     Raises:
-        slung.errors.ParameterError: a configuration is invalid; its name starts with
-            ``configs[i]`` (nothing was run).
+        slung.errors.ParameterError: a configuration is invalid; the message starts with
+            ``run i:`` (nothing was run).
+    """
+
+def run_statuses() -> list[str]:
+    """The names of the run statuses, in the core's order."""
+
+def validate_config(config: Mapping[str, Any], source: str | None = None) -> dict[str, Any]:
+    """Check a whole run configuration as :func:`simulate` would, without running it.
+
+    Returns:
+        ``config`` (the configuration with every default filled in), ``memory_bytes``
+        (what the run would hold with its whole log kept) and ``theory_violations`` (the
+        stability theorem's conditions an FT-MSSC configuration breaks).
+
+    Raises:
+        slung.errors.ParameterError: as :func:`simulate`; ``source`` (a scenario file) is
+            named in front of the message and set as the error's ``file``.
     """
 
 def defaults() -> dict[str, Any]:
-    """The default parameters of every configuration block, as plain dicts.
+    """The default parameters of every configuration block, as plain dicts: ``plant``
+    (``vehicle``, ``payload``, ``limits``, ``gravity`` [m/s^2]), ``settings``,
+    ``initial``, ``controller`` (the FT-MSSC's fields), ``adaptive`` and
+    ``nominal_hover_speed`` (the paper's 29,700 rpm in rad/s)."""
 
-    Keys: ``plant`` (``vehicle``, ``payload``, ``limits``, ``gravity`` [m/s^2]),
-    ``settings``, ``initial``, ``controller``, ``adaptive`` and ``nominal_hover_speed``
-    (the paper's 29,700 rpm in rad/s). Fixed-size arrays come back as tuples.
-    """
+def schema() -> list[dict[str, Any]]:
+    """Every field of the run configuration, depth first: ``path``, ``kind``, ``min``,
+    ``max``, ``min_open``, ``max_open`` (numbers), ``count``, ``non_empty``,
+    ``integer_bounds``, ``choices``, ``unit``, ``doc``, ``default``, ``expected`` (the
+    words of the error message), ``expected_each`` (for each number of a vector) and
+    ``when`` (the ``kind`` path and value a field of a tagged block belongs to)."""
 
-def validate_plant(plant: Mapping[str, Any]) -> None:
-    """Check a plant description (``vehicle``, ``payload``, ``limits``, ``gravity``; each
-    optional). Returns None or raises ``ParameterError`` naming the parameter and range."""
-
-def validate_controller(controller: Mapping[str, Any]) -> list[str]:
-    """Check an FT-MSSC configuration; returns the conditions of the stability theorem it
-    breaks (empty when none). Raises ``ParameterError`` for impossible values, and for
-    theorem violations unless ``allow_unproven`` is set."""
+def controller_violations(controller: Mapping[str, Any]) -> list[str]:
+    """Check an FT-MSSC configuration (the ``controller`` block's fields, without
+    ``kind``); returns the conditions of the stability theorem it breaks (empty when
+    none). Raises ``ParameterError`` for invalid values, and for broken conditions unless
+    ``allow_unproven`` is set."""
 
 def hover_speed(plant: Mapping[str, Any]) -> float:
     """The rotor speed [rad/s] at which n untilted rotors carry the total weight:
@@ -133,6 +153,7 @@ def plant_derivative(
     u: npt.NDArray[np.float64],
     force: Sequence[float] | npt.NDArray[np.float64] | None = None,
     torque: Sequence[float] | npt.NDArray[np.float64] | None = None,
+    wind: Sequence[float] | npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.float64], _Derived]:
     """The plant dynamics at one state.
 
@@ -144,6 +165,8 @@ def plant_derivative(
             rad/s^2); an actuator at a state limit does not move further past it.
         force: disturbance force on the vehicle, world frame [N] (3 values; default 0).
         torque: disturbance torque on the vehicle, body frame [N m] (3 values; default 0).
+        wind: air velocity, world frame [m/s] (3 values; default 0): the vehicle's drag
+            acts on its velocity relative to it.
 
     Returns:
         The state derivative (same layout and length as ``state``) and the derived
@@ -152,3 +175,55 @@ def plant_derivative(
     Raises:
         slung.errors.ParameterError: invalid plant, or an argument of the wrong length.
     """
+
+@final
+class Run:
+    """A run advanced step by step: ``advance(n)`` (GIL released), ``take_log()`` for
+    the rows logged since the last call, ``finish()`` for the outcome."""
+
+    def __new__(cls, config: Mapping[str, Any], keep_log: bool = True) -> Run:
+        """Check ``config`` (as :func:`simulate` does) and build the run. With
+        ``keep_log`` the whole log must fit ``settings.max_log_bytes`` and is reserved."""
+
+    def advance(self, steps: int) -> bool:
+        """Take up to ``steps`` integration steps with the GIL released; returns whether
+        the run has finished. Ctrl-C ends the run as interrupted and raises
+        KeyboardInterrupt."""
+
+    def take_log(self) -> dict[str, npt.NDArray[Any]]:
+        """The rows logged since the last call, as arrays by field name."""
+
+    def log_schema(self) -> dict[str, dict[str, Any]]:
+        """The fields the run records: ``unit``, ``labels``, ``shape``, ``flag``,
+        ``description``."""
+
+    def set_command(self, command: Sequence[float]) -> None:
+        """Replace the controller's command from the next sample on (the open loop's 3n
+        actuator rates); other controllers raise ``ParameterError``."""
+
+    def interrupt(self) -> None:
+        """End the run as interrupted at the current time."""
+
+    def finish(self) -> dict[str, Any]:
+        """The outcome (as :func:`simulate` returns it) with the rows not yet taken; the
+        run cannot be used afterwards."""
+
+    @property
+    def time(self) -> float:
+        """Simulated time reached [s]."""
+
+    @property
+    def steps_done(self) -> int:
+        """Integration steps taken."""
+
+    @property
+    def steps(self) -> int:
+        """Integration steps of the whole run."""
+
+    @property
+    def finished(self) -> bool:
+        """Whether the run has ended (completed, failed or interrupted)."""
+
+    @property
+    def state(self) -> npt.NDArray[np.float64]:
+        """The current state (plant, then controller states)."""

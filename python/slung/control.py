@@ -1,24 +1,33 @@
-"""Controller settings: the robust and adaptive FT-MSSC (paper §2.3-2.4, docs/spec.md §5), named
-presets, and the open-loop input schedule."""
+"""Controller settings: the robust and adaptive FT-MSSC (paper §2.3-2.4, docs/spec.md §5),
+named presets, and the open-loop input schedule. Fields, defaults and ranges are the
+core's schema (:mod:`slung.schema`)."""
 
 from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any, Literal
 
 from . import _core
-from .errors import TheoryWarning
-from .params import DEFAULTS, as_floats, coerce_floats
+from .errors import TheoryWarning, parameter_error
 from .schedules import Schedule
-
-_C = DEFAULTS["controller"]
-_A = DEFAULTS["adaptive"]
+from .schema import check_fields, default
 
 AdaptiveForm = Literal["spec", "paper"]
 AdaptiveTarget = Literal["finite_time_gain", "switching_gain", "both"]
 MassModel = Literal["vehicle", "total", "cable_aware"]
+
+_MSSC = "mssc"
+
+
+def _default(name: str) -> Any:
+    value = default(f"controller.{name}@{_MSSC}")
+    return tuple(value) if isinstance(value, list) else value
+
+
+def _adaptive_default(name: str) -> Any:
+    return _default(f"adaptive.{name}")
 
 
 @dataclass
@@ -39,29 +48,25 @@ class Adaptive:
         switching_cap: cap on the adaptive part of D [m/s^3 or rad/s^3].
     """
 
-    rate: tuple[float, float, float] = tuple(_A["rate"])  # type: ignore[assignment]
-    leakage: float = _A["leakage"]
-    cap: float = _A["cap"]
-    form: AdaptiveForm = _A["form"]
-    target: AdaptiveTarget = _A["target"]
-    switching_rate: float = _A["switching_rate"]
-    switching_cap: float = _A["switching_cap"]
+    rate: tuple[float, float, float] = _adaptive_default("rate")
+    leakage: float = _adaptive_default("leakage")
+    cap: float = _adaptive_default("cap")
+    form: AdaptiveForm = _adaptive_default("form")
+    target: AdaptiveTarget = _adaptive_default("target")
+    switching_rate: float = _adaptive_default("switching_rate")
+    switching_cap: float = _adaptive_default("switching_cap")
 
     def __post_init__(self) -> None:
-        self.rate = as_floats("controller.adaptive.rate", self.rate, 3)  # type: ignore[assignment]
-        coerce_floats(
-            self, "controller.adaptive", ("leakage", "cap", "switching_rate", "switching_cap")
-        )
+        check_fields(self, "controller.adaptive", [f.name for f in fields(self)], _MSSC)
 
     def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["rate"] = list(self.rate)
-        return d
+        return asdict(self)
 
 
 @dataclass
 class Controller:
-    """The FT-MSSC on all six channels (x, y, z, roll, pitch, yaw). Defaults are docs/spec.md §5's.
+    """The FT-MSSC on all six channels (x, y, z, roll, pitch, yaw). Defaults are
+    docs/spec.md §5's.
 
     Attributes:
         q: powers Q_i = p_i/q_i of the three levels (paper Table 1: 6/10, 15/19, 9/13).
@@ -74,43 +79,37 @@ class Controller:
         a_max: limit on the translational acceleration virtual control [m/s^2].
         swing_gain: payload-offset feedback k_s at the velocity level [1/s]; 0 = off.
         null_space_gain: pull of the actuators toward trim in B's null space K_n [1/s].
-        mass_model: ``"cable_aware"``, ``"vehicle"`` or ``"total"`` (M_nom of docs/spec.md §5).
+        mass_model: ``"cable_aware"``, ``"vehicle"`` or ``"total"`` (M_nom of
+            docs/spec.md §5).
         adaptive: the adaptive law, or None for the robust controller.
         allow_unproven: run settings that break the theorem's conditions (the paper's).
+
+    Construction checks every field (as the core does) and, in one call into the core,
+    the theorem's conditions across them: broken conditions raise, or warn with
+    :class:`TheoryWarning` under ``allow_unproven``.
     """
 
-    q: tuple[float, float, float] = tuple(_C["q"])  # type: ignore[assignment]
-    gamma: float = _C["gamma"]
-    k: tuple[float, float, float] = tuple(_C["k"])  # type: ignore[assignment]
-    nu: tuple[float, float, float] = tuple(_C["nu"])  # type: ignore[assignment]
-    switching_gain: float = _C["switching_gain"]
-    boundary_layer: float = _C["boundary_layer"]
-    v_max: float = _C["v_max"]
-    a_max: float = _C["a_max"]
-    swing_gain: float = _C["swing_gain"]
-    null_space_gain: float = _C["null_space_gain"]
-    mass_model: MassModel = _C["mass_model"]
+    q: tuple[float, float, float] = _default("q")
+    gamma: float = _default("gamma")
+    k: tuple[float, float, float] = _default("k")
+    nu: tuple[float, float, float] = _default("nu")
+    switching_gain: float = _default("switching_gain")
+    boundary_layer: float = _default("boundary_layer")
+    v_max: float = _default("v_max")
+    a_max: float = _default("a_max")
+    swing_gain: float = _default("swing_gain")
+    null_space_gain: float = _default("null_space_gain")
+    mass_model: MassModel = _default("mass_model")
     adaptive: Adaptive | None = None
-    allow_unproven: bool = False
+    allow_unproven: bool = _default("allow_unproven")
     violations: tuple[str, ...] = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        for name in ("q", "k", "nu"):
-            setattr(self, name, as_floats(f"controller.{name}", getattr(self, name), 3))
-        coerce_floats(
-            self,
-            "controller",
-            (
-                "gamma",
-                "switching_gain",
-                "boundary_layer",
-                "v_max",
-                "a_max",
-                "swing_gain",
-                "null_space_gain",
-            ),
-        )
-        self.violations = tuple(_core.validate_controller(self.to_dict()))
+        own = [f.name for f in fields(self) if f.init and f.name != "adaptive"]
+        check_fields(self, "controller", own, _MSSC)
+        if self.adaptive is not None and not isinstance(self.adaptive, Adaptive):
+            raise parameter_error("controller.adaptive", self.adaptive, "a slung.Adaptive or None")
+        self.violations = tuple(_core.controller_violations(self.to_dict()))
         if self.violations:
             warnings.warn(
                 "controller settings break the stability theorem's conditions: "
@@ -124,11 +123,14 @@ class Controller:
         return self.adaptive is not None
 
     def to_dict(self) -> dict[str, Any]:
-        d = {k: v for k, v in asdict(self).items() if k != "violations"}
-        for name in ("q", "k", "nu"):
-            d[name] = list(d[name])
+        """The ``[controller]`` block's fields (without its ``kind``)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.init}
         d["adaptive"] = None if self.adaptive is None else self.adaptive.to_dict()
         return d
+
+    def config(self) -> dict[str, Any]:
+        """The ``controller`` block of a run configuration."""
+        return {"kind": _MSSC, **self.to_dict()}
 
     @classmethod
     def robust(cls, **overrides: Any) -> Controller:
@@ -152,13 +154,7 @@ class Controller:
             "paper_adaptive": lambda: paper_controller(adaptive=True),
         }
         if name not in presets:
-            from .errors import ParameterError
-
-            err = ParameterError(
-                f"controller preset {name!r}: expected one of {', '.join(sorted(presets))}"
-            )
-            err.parameter, err.value, err.expected = "preset", name, ", ".join(sorted(presets))
-            raise err
+            raise parameter_error("preset", name, "one of " + ", ".join(sorted(presets)))
         return presets[name]()
 
     def with_(self, **changes: Any) -> Controller:
@@ -168,8 +164,9 @@ class Controller:
 
 def paper_controller(adaptive: bool = False) -> Controller:
     """The paper's Table 1 and §3 settings: Q = 6/10, 15/19, 9/13, gamma = 1.5, k = 2, 6,
-    50, and none of the specification's additions (no virtual-control limits, no swing feedback). It
-    breaks the theorem (gamma > 1): it is accepted with a :class:`TheoryWarning`."""
+    50, and none of the specification's additions (no virtual-control limits, no swing
+    feedback). It breaks the theorem (gamma > 1): it is accepted with a
+    :class:`TheoryWarning`."""
     return Controller(
         q=(6 / 10, 15 / 19, 9 / 13),
         gamma=1.5,
@@ -190,7 +187,12 @@ class OpenLoop:
 
     schedule: Schedule | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def __post_init__(self) -> None:
+        if self.schedule is not None and not isinstance(self.schedule, Schedule):
+            raise parameter_error("controller.schedule", self.schedule, "a slung.Schedule or None")
+
+    def config(self) -> dict[str, Any]:
+        """The ``controller`` block of a run configuration."""
         empty: dict[str, list[Any]] = {"times": [], "values": []}
         return {
             "kind": "open_loop",

@@ -42,6 +42,9 @@ __all__ = [
 DisturbanceKind = Literal["none", "constant", "pulses", "table"]
 DISTURBANCE_KINDS: tuple[str, ...] = ("none", "constant", "pulses", "table")
 
+MAX_PULSES = 1e6
+"""Most pulses a ``pulses`` disturbance may expect over its window (rate times window)."""
+
 PAPER_CONSTANT_SCALE = (0.1, 0.05, 0.025)
 """The paper's constant disturbance bounds per axis [m/s^2] (Simulation 3)."""
 
@@ -129,6 +132,8 @@ def pulses(
     ``rng.uniform(*duration)`` [s], then ``u = rng.random(3)``; the pulse's acceleration is
     ``amplitude * magnitude * (2u - 1)`` [m/s^2] per axis, applied as ``M`` times that [N].
     Pulses that overlap add up. ``draws["pulses"]`` lists every pulse with all its numbers.
+    At most :data:`MAX_PULSES` pulses may be expected (``rate * (end - start)``); building
+    the schedule takes O(n log n) in their number.
     """
     mass, amplitude = _check_mass_amplitude(mass, amplitude)
     rate, magnitude, start, end = float(rate), float(magnitude), float(start), float(end)
@@ -141,27 +146,33 @@ def pulses(
         raise _error("magnitude", magnitude, "a magnitude >= 0 [m/s^2]")
     if not (np.isfinite(start) and np.isfinite(end) and start < end):
         raise _error("end", end, f"a time > start = {start} [s]")
+    if rate * (end - start) > MAX_PULSES:
+        raise _error(
+            "rate",
+            rate,
+            f"at most {MAX_PULSES:.0e} expected pulses over the window: rate * (end - start) "
+            f"<= {MAX_PULSES:.0e} (here {rate * (end - start):.3g})",
+        )
     rng = _rng(seed)
-    records: list[dict[str, Any]] = []
+    gaps, starts, durations, us = [], [], [], []
     t = start
     while True:
         gap = float(rng.exponential(1.0 / rate))
         t += gap
         if t >= end:
             break
-        dur = float(rng.uniform(lo, hi))
-        u = rng.random(3)
-        accel = amplitude * magnitude * (2.0 * u - 1.0)
-        records.append(
-            {
-                "gap_s": gap,
-                "start_s": t,
-                "duration_s": dur,
-                "u": u.tolist(),
-                "accel_m_s2": accel.tolist(),
-                "force_n": (mass * accel).tolist(),
-            }
+        gaps.append(gap)
+        starts.append(t)
+        durations.append(float(rng.uniform(lo, hi)))
+        us.append(rng.random(3))
+    u_all = np.array(us).reshape(-1, 3)
+    accel = amplitude * magnitude * (2.0 * u_all - 1.0)
+    records: list[dict[str, Any]] = [
+        {"gap_s": g, "start_s": s, "duration_s": d, "u": u, "accel_m_s2": a, "force_n": f}
+        for g, s, d, u, a, f in zip(
+            gaps, starts, durations, u_all.tolist(), accel.tolist(), (mass * accel).tolist()
         )
+    ]
     draws = {
         "kind": "pulses",
         "seed": int(seed),

@@ -1,4 +1,6 @@
-"""The exception hierarchy of slung: every error it raises is a :class:`SlungError`."""
+"""The exception hierarchy of slung: every error it raises is a :class:`SlungError`, except
+:class:`Interrupted` (Ctrl-C), which is a :class:`KeyboardInterrupt` so that ``except
+Exception`` and ``raise_on_failure=False`` never swallow it."""
 
 from __future__ import annotations
 
@@ -10,11 +12,14 @@ class SlungError(Exception):
 
 
 class ParameterError(SlungError, ValueError):
-    """A parameter is invalid. ``parameter`` names it, ``expected`` gives the allowed range."""
+    """A parameter is invalid. ``parameter`` names it by its full path
+    (``plant.vehicle.mass``), ``value`` is what was given, ``expected`` the allowed range
+    with units, and ``file`` the scenario file it came from (or None)."""
 
     parameter: str | None = None
     value: Any = None
     expected: str | None = None
+    file: str | None = None
 
 
 class SimulationError(SlungError, RuntimeError):
@@ -40,7 +45,16 @@ class SlackCableError(SimulationError):
 
 
 class SimulationInterrupted(SimulationError):
-    """The run was interrupted (Ctrl-C, or a progress callback returned False)."""
+    """A progress callback returned False: the run stopped there."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a run or a batch. ``result`` holds the partial result of a single
+    run (a :class:`slung.Result`), ``results`` the runs of a batch that completed (None
+    for those that did not)."""
+
+    result: Any = None
+    results: Any = None
 
 
 class SlackCableWarning(RuntimeWarning):
@@ -49,3 +63,11 @@ class SlackCableWarning(RuntimeWarning):
 
 class TheoryWarning(UserWarning):
     """Controller settings break the conditions of the paper's stability theorem."""
+
+
+def parameter_error(parameter: str, value: Any, expected: str) -> ParameterError:
+    """A :class:`ParameterError` for an argument of the Python API: ``parameter = value:
+    expected ...`` (``value`` shown by its ``repr``)."""
+    err = ParameterError(f"{parameter} = {value!r}: expected {expected}")
+    err.parameter, err.value, err.expected = parameter, value, expected
+    return err

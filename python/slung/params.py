@@ -1,61 +1,31 @@
 """Parameter objects: the vehicle, payload, actuator limits, simulation settings and the
-initial state. Defaults come from the Rust core (one place); ranges are checked there too,
-so a bad value raises :class:`slung.ParameterError` naming it and its allowed range."""
+initial state. Their fields, defaults and allowed ranges are the core's schema
+(:mod:`slung.schema`): each object checks its own fields at construction and raises
+:class:`slung.ParameterError` naming the field by its path (``plant.vehicle.mass``), the
+value given and the allowed range with units. Rules across objects (the control period
+against the step, the initial actuators against the rotor count) are checked once per
+run, by the core."""
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 from . import _core
-from .errors import ParameterError
+from .errors import parameter_error
+from .schema import check_fields, default
 
 DEFAULTS: dict[str, Any] = _core.defaults()
-_VEHICLE = DEFAULTS["plant"]["vehicle"]
-_PAYLOAD = DEFAULTS["plant"]["payload"]
-_LIMITS = DEFAULTS["plant"]["limits"]
-_SETTINGS = DEFAULTS["settings"]
 NOMINAL_HOVER_SPEED: float = DEFAULTS["nominal_hover_speed"]
 """The paper's hover rotor speed, 29,700 rpm, in rad/s."""
 
 
-def as_float(name: str, value: Any) -> float:
-    """``value`` as a float, or a ParameterError naming ``name``."""
-    if isinstance(value, bool):
-        raise _type_error(name, value, "a number")
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise _type_error(name, value, "a number") from None
+def _own_fields(obj: Any) -> list[str]:
+    return [f.name for f in fields(obj) if f.init]
 
 
-def as_floats(name: str, value: Any, count: int | None) -> tuple[float, ...]:
-    """``value`` as a tuple of ``count`` floats (any length when None)."""
-    if (
-        isinstance(value, (str, bytes))
-        or not isinstance(value, Sequence)
-        and not hasattr(value, "__len__")
-    ):
-        raise _type_error(name, value, f"{count} numbers" if count else "a sequence of numbers")
-    values = tuple(as_float(f"{name}[{i}]", v) for i, v in enumerate(value))
-    if count is not None and len(values) != count:
-        raise _type_error(name, value, f"{count} floats, got {len(values)}")
-    return values
-
-
-def coerce_floats(obj: Any, prefix: str, names: Sequence[str]) -> None:
-    """Replace each attribute in ``names`` of ``obj`` by itself as a float; errors name it
-    as ``prefix.name``."""
-    for name in names:
-        setattr(obj, name, as_float(f"{prefix}.{name}", getattr(obj, name)))
-
-
-def _type_error(name: str, value: Any, expected: str) -> ParameterError:
-    err = ParameterError(f"{name} = {value!r}: expected {expected}")
-    err.parameter, err.value, err.expected = name, value, expected
-    return err
+def _tuple(key: str) -> Any:
+    return tuple(default(key))
 
 
 @dataclass
@@ -69,34 +39,24 @@ class Vehicle:
         n_rotors: number of rotors n (2..64).
         k_f: thrust coefficient [N s^2/rad^2], thrust = k_f omega^2.
         k_c: reaction-torque coefficient [N m s^2/rad^2], torque = k_c omega^2.
-        drag: linear translational drag c_v [N s/m].
+        drag: linear translational drag c_v [N s/m], on the velocity relative to the air.
         tilt: whether the rotors tilt (alpha, beta); False is the ordinary multirotor.
     """
 
-    mass: float = _VEHICLE["mass"]
-    inertia: tuple[float, float, float] = tuple(_VEHICLE["inertia"])  # type: ignore[assignment]
-    arm_length: float = _VEHICLE["arm_length"]
-    n_rotors: int = _VEHICLE["n_rotors"]
-    k_f: float = _VEHICLE["k_f"]
-    k_c: float = _VEHICLE["k_c"]
-    drag: float = _VEHICLE["drag"]
-    tilt: bool = _VEHICLE["tilt"]
+    mass: float = default("plant.vehicle.mass")
+    inertia: tuple[float, float, float] = _tuple("plant.vehicle.inertia")
+    arm_length: float = default("plant.vehicle.arm_length")
+    n_rotors: int = default("plant.vehicle.n_rotors")
+    k_f: float = default("plant.vehicle.k_f")
+    k_c: float = default("plant.vehicle.k_c")
+    drag: float = default("plant.vehicle.drag")
+    tilt: bool = default("plant.vehicle.tilt")
 
     def __post_init__(self) -> None:
-        coerce_floats(self, "vehicle", ("mass", "arm_length", "k_f", "k_c", "drag"))
-        self.inertia = as_floats("vehicle.inertia", self.inertia, 3)  # type: ignore[assignment]
-        n_rotors = as_float("vehicle.n_rotors", self.n_rotors)
-        # Negative or huge integers cannot even reach the core (usize): name them here.
-        if not n_rotors.is_integer() or not 0 <= n_rotors < 2**32:
-            raise _type_error("vehicle.n_rotors", self.n_rotors, "an integer in 2..=64")
-        self.n_rotors = int(n_rotors)
-        self.tilt = bool(self.tilt)
-        _core.validate_plant({"vehicle": self.to_dict()})
+        check_fields(self, "plant.vehicle", _own_fields(self))
 
     def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["inertia"] = list(self.inertia)
-        return d
+        return asdict(self)
 
 
 @dataclass
@@ -109,13 +69,12 @@ class Payload:
         damping: linear damping c_theta on both swing angles [N m s].
     """
 
-    mass: float = _PAYLOAD["mass"]
-    length: float = _PAYLOAD["length"]
-    damping: float = _PAYLOAD["damping"]
+    mass: float = default("plant.payload.mass")
+    length: float = default("plant.payload.length")
+    damping: float = default("plant.payload.damping")
 
     def __post_init__(self) -> None:
-        coerce_floats(self, "payload", ("mass", "length", "damping"))
-        _core.validate_plant({"payload": self.to_dict()})
+        check_fields(self, "plant.payload", _own_fields(self))
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -129,22 +88,26 @@ class Limits:
         tilt_max: largest |alpha|, |beta| [rad].
         tilt_rate_max: largest tilt rate [rad/s].
         omega_min: slowest rotor speed [rad/s] (default 0.2 x 29,700 rpm).
-        omega_max: fastest rotor speed [rad/s] (default 1.6 x 29,700 rpm).
+        omega_max: fastest rotor speed [rad/s] (default 1.6 x 29,700 rpm), > omega_min.
         omega_rate_max: largest rotor acceleration [rad/s^2].
     """
 
-    tilt_max: float = _LIMITS["tilt_max"]
-    tilt_rate_max: float = _LIMITS["tilt_rate_max"]
-    omega_min: float = _LIMITS["omega_min"]
-    omega_max: float = _LIMITS["omega_max"]
-    omega_rate_max: float = _LIMITS["omega_rate_max"]
+    tilt_max: float = default("plant.limits.tilt_max")
+    tilt_rate_max: float = default("plant.limits.tilt_rate_max")
+    omega_min: float = default("plant.limits.omega_min")
+    omega_max: float = default("plant.limits.omega_max")
+    omega_rate_max: float = default("plant.limits.omega_rate_max")
 
     def __post_init__(self) -> None:
-        coerce_floats(self, "limits", list(asdict(self)))
-        _core.validate_plant({"limits": self.to_dict()})
+        check_fields(self, "plant.limits", _own_fields(self))
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+def _block(path: str, value: Any, cls: type) -> None:
+    if not isinstance(value, cls):
+        raise parameter_error(path, value, f"a slung.{cls.__name__}")
 
 
 @dataclass
@@ -154,11 +117,13 @@ class Plant:
     vehicle: Vehicle = field(default_factory=Vehicle)
     payload: Payload = field(default_factory=Payload)
     limits: Limits = field(default_factory=Limits)
-    gravity: float = DEFAULTS["plant"]["gravity"]
+    gravity: float = default("plant.gravity")
 
     def __post_init__(self) -> None:
-        self.gravity = as_float("gravity", self.gravity)
-        _core.validate_plant(self.to_dict())
+        _block("plant.vehicle", self.vehicle, Vehicle)
+        _block("plant.payload", self.payload, Payload)
+        _block("plant.limits", self.limits, Limits)
+        check_fields(self, "plant", ["gravity"])
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -180,35 +145,29 @@ class Settings:
 
     Attributes:
         dt: integration step [s].
-        duration: simulated time [s].
-        control_period: control sample period [s], a whole multiple of dt (zero-order hold).
+        duration: simulated time [s], at least one step.
+        control_period: control sample period [s], a whole multiple of dt and at most the
+            duration (zero-order hold).
         log_every: record every n-th step (and the last one).
         stop_on_slack: raise SlackCableError when the cable goes slack instead of flagging.
         max_position: |position| beyond which the run has diverged [m].
         max_body_rate: |body rate| beyond which the run has diverged [rad/s].
         swing_limit: largest |theta_y| before the swing singularity [rad].
+        max_log_bytes: largest log a run may keep in memory [bytes] (default 2 GiB).
     """
 
-    dt: float = _SETTINGS["dt"]
-    duration: float = _SETTINGS["duration"]
-    control_period: float = _SETTINGS["control_period"]
-    log_every: int = _SETTINGS["log_every"]
-    stop_on_slack: bool = _SETTINGS["stop_on_slack"]
-    max_position: float = _SETTINGS["max_position"]
-    max_body_rate: float = _SETTINGS["max_body_rate"]
-    swing_limit: float = _SETTINGS["swing_limit"]
+    dt: float = default("settings.dt")
+    duration: float = default("settings.duration")
+    control_period: float = default("settings.control_period")
+    log_every: int = default("settings.log_every")
+    stop_on_slack: bool = default("settings.stop_on_slack")
+    max_position: float = default("settings.max_position")
+    max_body_rate: float = default("settings.max_body_rate")
+    swing_limit: float = default("settings.swing_limit")
+    max_log_bytes: int = default("settings.max_log_bytes")
 
     def __post_init__(self) -> None:
-        coerce_floats(
-            self,
-            "settings",
-            ("dt", "duration", "control_period", "max_position", "max_body_rate", "swing_limit"),
-        )
-        log_every = as_float("settings.log_every", self.log_every)
-        if not log_every.is_integer() or not 1 <= log_every < 2**63:
-            raise _type_error("settings.log_every", self.log_every, "an integer >= 1")
-        self.log_every = int(log_every)
-        self.stop_on_slack = bool(self.stop_on_slack)
+        check_fields(self, "settings", _own_fields(self))
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -225,39 +184,24 @@ class Initial:
         euler: ZYX Euler angles (roll, pitch, yaw) [rad].
         body_rate: body angular rates [rad/s].
         swing: swing angles (theta_x, theta_y) [rad]: rotations of the cable about the
-            world x and y axes from hanging straight down.
+            world x and y axes from hanging straight down; |theta_y| < pi/2.
         swing_rate: swing rates [rad/s].
         actuators: (alpha_1..n, beta_1..n, omega_1..n) [rad, rad, rad/s], or None for trim.
     """
 
-    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    euler: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    body_rate: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    swing: tuple[float, float] = (0.0, 0.0)
-    swing_rate: tuple[float, float] = (0.0, 0.0)
+    position: tuple[float, float, float] = _tuple("initial.position")
+    velocity: tuple[float, float, float] = _tuple("initial.velocity")
+    euler: tuple[float, float, float] = _tuple("initial.euler")
+    body_rate: tuple[float, float, float] = _tuple("initial.body_rate")
+    swing: tuple[float, float] = _tuple("initial.swing")
+    swing_rate: tuple[float, float] = _tuple("initial.swing_rate")
     actuators: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        for name, count in (
-            ("position", 3),
-            ("velocity", 3),
-            ("euler", 3),
-            ("body_rate", 3),
-            ("swing", 2),
-            ("swing_rate", 2),
-        ):
-            values = as_floats(f"initial.{name}", getattr(self, name), count)
-            if not all(math.isfinite(v) for v in values):
-                raise _type_error(f"initial.{name}", values, f"{count} finite numbers")
-            setattr(self, name, values)
-        if self.actuators is not None:
-            self.actuators = as_floats("initial.actuators", self.actuators, None)
+        check_fields(self, "initial", _own_fields(self))
 
     def to_dict(self) -> dict[str, Any]:
-        d: dict[str, Any] = {k: list(v) for k, v in asdict(self).items() if v is not None}
-        d["actuators"] = None if self.actuators is None else list(self.actuators)
-        return d
+        return asdict(self)
 
 
 def paper_initial() -> Initial:

@@ -376,14 +376,8 @@ def evaluate(job: Job, result: Result, generated: Generated) -> dict[str, Any]:
 
 def _slim(result: Result) -> Result:
     """A copy keeping only what the figures need."""
-    keep = ("time", "position", "reference", "swing", "tension", "actuators", "euler")
-    return Result(
-        arrays={k: v for k, v in result.arrays.items() if k in keep},
-        n_rotors=result.n_rotors,
-        failure=result.failure,
-        slack_time=result.slack_time,
-        min_tension=result.min_tension,
-        steps=result.steps,
+    return result.keeping(
+        ("time", "position", "reference", "swing", "tension", "actuators", "euler")
     )
 
 

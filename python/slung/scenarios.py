@@ -16,7 +16,6 @@ the fourth point is a typo for a unit square traced anticlockwise, so we use (0,
 
 from __future__ import annotations
 
-import functools
 import math
 import sys
 import warnings
@@ -25,12 +24,14 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from . import _core
 from .control import Controller
 from .disturbances import DISTURBANCE_KINDS, DisturbanceSpec, Generated
 from .errors import ParameterError, SlackCableWarning, TheoryWarning
 from .params import Initial, Limits, Payload, Plant, Settings, Vehicle
 from .result import Result
 from .schedules import Waypoints
+from .schema import FIELDS, show
 from .sim import simulate
 
 if sys.version_info >= (3, 11):
@@ -346,18 +347,21 @@ def scenario_file(name: str) -> Path:
 
 
 # --------------------------------------------------------------------------- scenario files
+#
+# A scenario file holds scenario-level keys (name, seed, controllers, the disturbance
+# generator, metrics), checked here, and the blocks of a run configuration (reference,
+# initial, settings, plant, controller), which the core checks, once, with its schema.
 
 
 def _param_error(
     parameter: str, value: Any, expected: str, message: str | None = None, source: str | None = None
 ) -> ParameterError:
-    text = message or f"{parameter} = {value!r}"
+    text = message or f"{parameter} = {show(value)}"
     text = f"{text}: expected {expected}"
     if source:
         text = f"{source}: {text}"
     err = ParameterError(text)
-    err.parameter, err.value, err.expected = parameter, value, expected
-    err.file = source  # type: ignore[attr-defined]
+    err.parameter, err.value, err.expected, err.file = parameter, value, expected, source
     return err
 
 
@@ -367,33 +371,21 @@ def _is_number(v: Any) -> bool:
 
 @dataclass(frozen=True)
 class _Field:
-    kind: str  # number, int, bool, str, choice, numbers, rows, choices
+    """A scenario-level key: its kind, what it accepts, and an extra check."""
+
+    kind: str  # number, int, str, choice, numbers, rows, choices
     expected: str
     check: Callable[[Any], bool] | None = None
     count: int | None = None  # for numbers / rows: items per vector
     choices: tuple[str, ...] = ()
 
 
-def _num(expected: str, check: Callable[[float], bool] | None = None) -> _Field:
-    return _Field("number", expected, check)
+def _nonneg(unit: str) -> _Field:
+    return _Field("number", f"a number >= 0 [{unit}]", lambda v: math.isfinite(v) and v >= 0)
 
 
 def _pos(unit: str) -> _Field:
-    return _num(f"a number > 0 [{unit}]", lambda v: math.isfinite(v) and v > 0)
-
-
-def _nonneg(unit: str) -> _Field:
-    return _num(f"a number >= 0 [{unit}]", lambda v: math.isfinite(v) and v >= 0)
-
-
-def _vec(
-    count: int | None,
-    unit: str,
-    check: Callable[[list[float]], bool] | None = None,
-    what: str | None = None,
-) -> _Field:
-    n = f"{count} numbers" if count else "a list of numbers"
-    return _Field("numbers", what or f"{n} [{unit}]", check, count)
+    return _Field("number", f"a number > 0 [{unit}]", lambda v: math.isfinite(v) and v > 0)
 
 
 def _choice(*choices: str) -> _Field:
@@ -413,60 +405,20 @@ _TOP = {
         CONTROLLER_NAMES,
     ),
 }
-_SECTIONS = ("reference", "initial", "settings", "disturbance", "metrics", "plant", "controller")
-
-_REFERENCE = {
-    "times": _vec(
-        None,
-        "s",
-        lambda v: len(v) > 0 and v[0] >= 0 and all(b > a for a, b in zip(v, v[1:])),
-        "a non-empty, strictly increasing list of times >= 0 [s]",
-    ),
-    "positions": _Field("rows", "one row of 3 numbers (x, y, z) [m] per time", None, 3),
-    "attitudes": _Field("rows", "one row of 3 numbers (roll, pitch, yaw) [rad] per time", None, 3),
-}
-_INITIAL = {
-    "position": _vec(3, "m"),
-    "velocity": _vec(3, "m/s"),
-    "euler": _vec(3, "rad, ZYX roll pitch yaw"),
-    "body_rate": _vec(3, "rad/s"),
-    "swing": _vec(
-        2,
-        "rad",
-        lambda v: abs(v[1]) < math.pi / 2,
-        "2 numbers (theta_x, theta_y) [rad], |theta_y| < pi/2",
-    ),
-    "swing_rate": _vec(2, "rad/s"),
-    "actuators": _vec(
-        None,
-        "rad, rad, rad/s",
-        None,
-        "3n numbers (alpha_1..n, beta_1..n, omega_1..n) [rad, rad, rad/s]",
-    ),
-}
-_SETTINGS = {
-    "dt": _pos("s"),
-    "duration": _pos("s"),
-    "control_period": _pos("s; a whole multiple of dt"),
-    "log_every": _Field("int", "an integer >= 1", lambda v: v >= 1),
-    "stop_on_slack": _Field("bool", "true or false"),
-    "max_position": _pos("m"),
-    "max_body_rate": _pos("rad/s"),
-    "swing_limit": _num("a number in (0, pi/2) [rad]", lambda v: 0 < v < math.pi / 2),
-}
+_RUN_BLOCKS = ("reference", "initial", "settings", "plant", "controller")
+_SECTIONS = (*_RUN_BLOCKS, "disturbance", "metrics")
 _DISTURBANCE = {
     "kind": _choice(*DISTURBANCE_KINDS),
-    "scale": _vec(3, "m/s^2", lambda v: all(x >= 0 for x in v), "3 numbers >= 0 [m/s^2]"),
+    "scale": _Field("numbers", "3 numbers >= 0 [m/s^2]", lambda v: all(x >= 0 for x in v), 3),
     "rate": _pos("1/s"),
-    "duration": _vec(2, "s", lambda v: 0 < v[0] <= v[1], "[lo, hi] with 0 < lo <= hi [s]"),
+    "duration": _Field("numbers", "[lo, hi] with 0 < lo <= hi [s]", lambda v: 0 < v[0] <= v[1], 2),
     "magnitude": _nonneg("m/s^2"),
     "start": _nonneg("s"),
     "end": _pos("s"),
-    "times": _vec(
-        None,
-        "s",
-        lambda v: len(v) > 0 and all(b > a for a, b in zip(v, v[1:])),
+    "times": _Field(
+        "numbers",
         "a non-empty, strictly increasing list of times [s]",
+        lambda v: len(v) > 0 and all(b > a for a, b in zip(v, v[1:])),
     ),
     "values": _Field("rows", "one row of 3 numbers (x, y, z) per time", None, 3),
     "quantity": _choice("acceleration", "force"),
@@ -478,56 +430,14 @@ _DISTURBANCE_KEYS = {
     "table": ("kind", "times", "values", "quantity"),
 }
 _METRICS = {
-    "settling_threshold": _num("a number in (0, 1)", lambda v: 0 < v < 1),
+    "settling_threshold": _Field("number", "a number in (0, 1)", lambda v: 0 < v < 1),
     "position_band": _pos("m"),
     "swing_band_deg": _pos("deg"),
-}
-_VEHICLE = {
-    "mass": _pos("kg"),
-    "inertia": _vec(3, "kg m^2", lambda v: all(x > 0 for x in v), "3 numbers > 0 [kg m^2]"),
-    "arm_length": _pos("m"),
-    "n_rotors": _Field("int", "an integer in 2..=64", lambda v: 2 <= v <= 64),
-    "k_f": _pos("N s^2/rad^2"),
-    "k_c": _nonneg("N m s^2/rad^2"),
-    "drag": _nonneg("N s/m"),
-    "tilt": _Field("bool", "true or false"),
-}
-_PAYLOAD = {"mass": _pos("kg"), "length": _pos("m"), "damping": _nonneg("N m s")}
-_LIMITS = {
-    "tilt_max": _pos("rad"),
-    "tilt_rate_max": _pos("rad/s"),
-    "omega_min": _nonneg("rad/s"),
-    "omega_max": _pos("rad/s"),
-    "omega_rate_max": _pos("rad/s^2"),
-}
-_PLANT = {"gravity": _pos("m/s^2")}
-_PLANT_SECTIONS = {"vehicle": _VEHICLE, "payload": _PAYLOAD, "limits": _LIMITS}
-_CONTROLLER = {
-    "q": _vec(3, "", lambda v: all(x > 0 for x in v), "3 numbers > 0 (Q_1, Q_2, Q_3)"),
-    "gamma": _pos("dimensionless; the theory needs 0 < gamma < 1"),
-    "k": _vec(3, "1/s", lambda v: all(x > 0 for x in v), "3 numbers > 0 [1/s]"),
-    "nu": _vec(3, "", lambda v: all(x >= 0 for x in v), "3 numbers >= 0"),
-    "switching_gain": _nonneg("m/s^3 or rad/s^3"),
-    "boundary_layer": _pos("dimensionless"),
-    "v_max": _pos("m/s"),
-    "a_max": _pos("m/s^2"),
-    "swing_gain": _nonneg("1/s"),
-    "null_space_gain": _nonneg("1/s"),
-    "mass_model": _choice("cable_aware", "vehicle", "total"),
-}
-_ADAPTIVE = {
-    "rate": _vec(3, "", lambda v: all(x >= 0 for x in v), "3 numbers >= 0"),
-    "leakage": _nonneg("1/s"),
-    "cap": _nonneg("dimensionless"),
-    "form": _choice("spec", "paper"),
-    "target": _choice("finite_time_gain", "switching_gain", "both"),
-    "switching_rate": _nonneg("dimensionless"),
-    "switching_cap": _nonneg("m/s^3 or rad/s^3"),
 }
 
 
 class _Reader:
-    """Checks one scenario file's tables against the schema, naming file and key."""
+    """Checks one scenario file's scenario-level keys, naming file and key."""
 
     def __init__(self, source: str) -> None:
         self.source = source
@@ -539,7 +449,7 @@ class _Reader:
 
     def table(self, data: Any, section: str) -> dict[str, Any]:
         if not isinstance(data, dict):
-            raise self.error(section, data, "a table", f"[{section}] = {data!r}")
+            raise self.error(section, data, "a table", f"[{section}] = {show(data)}")
         return data
 
     def section(
@@ -577,9 +487,6 @@ class _Reader:
         elif f.kind == "int":
             if isinstance(value, bool) or not isinstance(value, int):
                 raise bad
-        elif f.kind == "bool":
-            if not isinstance(value, bool):
-                raise bad
         elif f.kind == "str":
             if not isinstance(value, str):
                 raise bad
@@ -616,51 +523,12 @@ class _Reader:
                 exc.parameter or key,
                 exc.value,
                 exc.expected or str(exc),
-                f"{exc.parameter or key} = {exc.value!r}",
+                None if exc.parameter else str(exc),
                 self.source,
             ) from None
 
 
-def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
-    """A :class:`Scenario` from the parsed contents of a scenario file (``source`` names
-    it in errors). Missing keys take the presets' values (paper initial state, 20 s)."""
-    r = _Reader(source)
-    top = r.section(data, "", _TOP, _SECTIONS)
-    if "reference" not in data:
-        raise r.error(
-            "reference",
-            None,
-            "a [reference] table with times and positions",
-            "missing table [reference]",
-        )
-    ref = r.section(data["reference"], "reference", _REFERENCE)
-    for key in ("times", "positions"):
-        if key not in ref:
-            raise r.error(
-                f"reference.{key}", None, _REFERENCE[key].expected, f"missing key reference.{key}"
-            )
-    n = len(ref["times"])
-    for key in ("positions", "attitudes"):
-        if key in ref and len(ref[key]) != n:
-            raise r.error(f"reference.{key}", ref[key], f"{n} rows (one per reference time)")
-    attitudes = ref.get("attitudes", [[0.0, 0.0, 0.0]] * n)  # level, as docs/spec.md §6
-    reference = r.build("reference", lambda: Waypoints(ref["times"], ref["positions"], attitudes))
-
-    init = r.section(data.get("initial", {}), "initial", _INITIAL)
-    init.setdefault("euler", list(PAPER_EULER))
-    initial = r.build("initial", lambda: Initial(**init))
-
-    sett = r.section(data.get("settings", {}), "settings", _SETTINGS)
-    sett.setdefault("duration", 20.0)
-    settings = r.build("settings", lambda: Settings(**sett))
-    ratio = settings.control_period / settings.dt
-    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-        raise r.error(
-            "settings.control_period",
-            settings.control_period,
-            f"a whole multiple (>= 1) of settings.dt = {settings.dt}",
-        )
-
+def _disturbance(r: _Reader, data: dict[str, Any]) -> DisturbanceSpec:
     dist_data = r.table(data.get("disturbance", {"kind": "none"}), "disturbance")
     dist = r.section(dist_data, "disturbance", _DISTURBANCE)
     kind = dist.get("kind", "none")
@@ -692,52 +560,104 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scen
         raise r.error(
             "disturbance.end", dist["end"], f"a time > disturbance.start = {dist['start']} [s]"
         )
-    disturbance = r.build("disturbance", lambda: DisturbanceSpec(**dist))
+    return r.build("disturbance", lambda: DisturbanceSpec(**dist))  # type: ignore[no-any-return]
 
-    metrics = MetricsSpec(**r.section(data.get("metrics", {}), "metrics", _METRICS))
 
-    plant_data = r.table(data.get("plant", {}), "plant")
-    plant_top = r.section(plant_data, "plant", _PLANT, tuple(_PLANT_SECTIONS))
-    parts: dict[str, Any] = {}
-    classes: dict[str, Callable[..., Any]] = {
-        "vehicle": Vehicle,
-        "payload": Payload,
-        "limits": Limits,
+def _controller_config(name: str, overrides: dict[str, Any], adaptive: dict[str, Any]) -> Any:
+    """The ``controller`` block of controller preset ``name`` with the file's overrides."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TheoryWarning)
+        d = Controller.preset(name).to_dict()
+    d.update(overrides)
+    if d["adaptive"] is not None:
+        d["adaptive"] = {**d["adaptive"], **adaptive}
+    return {"kind": "mssc", **d}
+
+
+def _run_blocks(r: _Reader, data: dict[str, Any], controllers: Sequence[str]) -> dict[str, Any]:
+    """The run-configuration blocks of the file, checked by the core for each controller
+    (and once with every override applied); returns them with the core's defaults filled
+    in, plus the file's controller overrides."""
+    blocks = {key: r.table(data.get(key, {}), key) for key in _RUN_BLOCKS}
+    if "reference" not in data:
+        raise r.error(
+            "reference",
+            None,
+            "a [reference] table with times and positions",
+            "missing table [reference]",
+        )
+    reference = blocks["reference"]
+    for key in ("times", "positions"):
+        if key not in reference:
+            raise r.error(
+                f"reference.{key}",
+                None,
+                f"reference.{key}: {FIELDS[f'reference.{key}@waypoints']['expected']}",
+                f"missing key reference.{key}",
+            )
+    initial = {"euler": list(PAPER_EULER), **blocks["initial"]}
+    settings = {"duration": 20.0, **blocks["settings"]}
+    overrides = dict(blocks["controller"])
+    adaptive = r.table(overrides.pop("adaptive", {}), "controller.adaptive")
+    base = {
+        "plant": blocks["plant"],
+        "settings": settings,
+        "initial": initial,
+        "reference": {"kind": "waypoints", **reference},
     }
-    for sub, schema in _PLANT_SECTIONS.items():
-        values = r.section(plant_data.get(sub, {}), f"plant.{sub}", schema)
-        parts[sub] = r.build(f"plant.{sub}", functools.partial(classes[sub], **values))
-    plant = r.build("plant", lambda: Plant(**parts, **plant_top))
+    every_override = {"kind": "mssc", **overrides, "adaptive": adaptive}
+    checked: dict[str, Any] = {}
+    for controller in (
+        every_override,
+        *(_controller_config(c, overrides, adaptive) for c in controllers),
+    ):
+        checked = _core.validate_config({**base, "controller": controller}, r.source)["config"]
+    return {**checked, "controller_overrides": overrides, "adaptive_overrides": adaptive}
 
-    ctrl_data = r.table(data.get("controller", {}), "controller")
-    overrides = r.section(ctrl_data, "controller", _CONTROLLER, ("adaptive",))
-    adaptive = r.section(ctrl_data.get("adaptive", {}), "controller.adaptive", _ADAPTIVE)
+
+def _plant(config: dict[str, Any]) -> Plant:
+    return Plant(
+        vehicle=Vehicle(**config["vehicle"]),
+        payload=Payload(**config["payload"]),
+        limits=Limits(**config["limits"]),
+        gravity=config["gravity"],
+    )
+
+
+def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
+    """A :class:`Scenario` from the parsed contents of a scenario file (``source`` names
+    it in errors). Missing keys take the presets' values (paper initial state, 20 s)."""
+    r = _Reader(source)
+    top = r.section(r.table(data, "the top level"), "", _TOP, _SECTIONS)
+    controllers = top.get("controllers", ("robust", "adaptive"))
+    disturbance = _disturbance(r, data)
+    metrics = MetricsSpec(**r.section(data.get("metrics", {}), "metrics", _METRICS))
+    run = _run_blocks(r, data, controllers)
+    reference = {k: v for k, v in run["reference"].items() if k != "kind"}
+    # Level attitudes by default, one per waypoint (docs/spec.md §6).
+    reference["attitudes"] = reference["attitudes"] or [[0.0, 0.0, 0.0]] * len(reference["times"])
+    overrides = dict(run["controller_overrides"])
     for key in ("q", "k", "nu"):
         if key in overrides:
             overrides[key] = tuple(overrides[key])
+    adaptive = dict(run["adaptive_overrides"])
     if "rate" in adaptive:
         adaptive["rate"] = tuple(adaptive["rate"])
-
-    seed = top.get("seed", 0 if disturbance.random else None)
-    scenario = Scenario(
+    return Scenario(
         name=top.get("name", Path(source).stem),
         description=top.get("description", ""),
-        reference=reference,
-        initial=initial,
-        settings=settings,
+        reference=Waypoints(**reference),
+        initial=Initial(**run["initial"]),
+        settings=Settings(**run["settings"]),
         disturbance=disturbance,
         amplitude=top.get("amplitude", 1.0),
-        seed=seed,
-        controllers=top.get("controllers", ("robust", "adaptive")),
-        plant=plant,
+        seed=top.get("seed", 0 if disturbance.random else None),
+        controllers=controllers,
+        plant=_plant(run["plant"]),
         controller_overrides=overrides,
         adaptive_overrides=adaptive,
         metrics=metrics,
     )
-    # Build the controllers once so that bad overrides fail here, naming the file.
-    for name in scenario.controllers:
-        r.build("controller", functools.partial(scenario.controller, name))
-    return scenario
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -748,8 +668,10 @@ def load_scenario(path: str | Path) -> Scenario:
     ``attitudes``), ``[initial]``, ``[settings]``, ``[disturbance]`` (``kind`` = none,
     constant, pulses or table, and that kind's keys), ``[metrics]``, ``[plant]``
     (``gravity``; ``[plant.vehicle]``, ``[plant.payload]``, ``[plant.limits]``) and
-    ``[controller]`` (overrides of the presets; ``[controller.adaptive]``). See the shipped
-    files (``slung/scenarios/*.toml``) for every key with its unit.
+    ``[controller]`` (overrides of the presets; ``[controller.adaptive]``). Every key of
+    ``[reference]``, ``[initial]``, ``[settings]``, ``[plant]`` and ``[controller]`` is a
+    field of the run configuration: :data:`slung.schema.FIELDS` lists them with their
+    units and ranges. See the shipped files for examples.
     """
     path = Path(path)
     source = str(path)

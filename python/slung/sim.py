@@ -3,60 +3,107 @@
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any, Union
 
-from . import _core, errors
+from . import _core
 from .control import Controller, OpenLoop
+from .errors import Interrupted, SlackCableWarning, parameter_error
 from .params import Initial, Plant, Settings
 from .progress import ProgressBar
-from .result import Result
+from .result import Result, Status
 from .schedules import Disturbance, Waypoints
 
 Control = Union[Controller, OpenLoop, None]
+ReferenceLike = Union[Waypoints, Sequence[float], None]
+
+
+def _expect(name: str, value: Any, cls: type, hint: str = "") -> None:
+    if not isinstance(value, cls):
+        raise parameter_error(name, value, f"a slung.{cls.__name__}{hint}")
+
+
+def _reference(reference: ReferenceLike) -> Waypoints | None:
+    """The reference: waypoints, or a plain position (x, y, z) held from t = 0 on."""
+    if reference is None or isinstance(reference, Waypoints):
+        return reference
+    if isinstance(reference, (list, tuple)) or hasattr(reference, "__array__"):
+        try:
+            return Waypoints.hold(reference)  # type: ignore[arg-type]
+        except Exception:
+            pass
+    raise parameter_error(
+        "reference", reference, "slung.Waypoints, or a position (x, y, z) [m] to hold"
+    )
 
 
 def run_config(
     plant: Plant | None = None,
     control: Control = None,
     *,
-    reference: Waypoints | None = None,
+    reference: ReferenceLike = None,
     initial: Initial | None = None,
     settings: Settings | None = None,
     disturbance: Disturbance | None = None,
 ) -> dict[str, Any]:
-    """The plain-dict description of a run that the Rust core consumes."""
-    plant = plant or Plant()
-    if isinstance(control, Controller):
-        if reference is None:
-            err = errors.ParameterError("reference = None: a closed-loop run needs slung.Waypoints")
-            err.parameter, err.expected = "reference", "slung.Waypoints"
-            raise err
-        control_dict: dict[str, Any] = {
-            "kind": "mssc",
-            "config": control.to_dict(),
-            "reference": reference.to_dict(),
-        }
-    elif isinstance(control, OpenLoop) or control is None:
-        control_dict = (control or OpenLoop()).to_dict()
-    else:
-        raise errors.ParameterError(
-            f"control = {control!r}: expected a slung.Controller, slung.OpenLoop or None"
+    """The run configuration (plain data, in the namespace of the scenario files) that the
+    Rust core checks and runs. Arguments as for :func:`simulate`."""
+    plant = Plant() if plant is None else plant
+    hint = (
+        " (a controller goes in control=...)" if isinstance(plant, (Controller, OpenLoop)) else ""
+    )
+    _expect("plant", plant, Plant, hint)
+    if control is not None and not isinstance(control, (Controller, OpenLoop)):
+        raise parameter_error("control", control, "a slung.Controller, a slung.OpenLoop or None")
+    for name, value, cls in (
+        ("initial", initial, Initial),
+        ("settings", settings, Settings),
+        ("disturbance", disturbance, Disturbance),
+    ):
+        if value is not None:
+            _expect(name, value, cls)
+    waypoints = _reference(reference)
+    if isinstance(control, Controller) and waypoints is None:
+        raise parameter_error(
+            "reference", None, "slung.Waypoints or a position (x, y, z) for the closed loop"
         )
     return {
         "plant": plant.to_dict(),
         "settings": (settings or Settings()).to_dict(),
         "initial": (initial or Initial()).to_dict(),
         "disturbance": (disturbance or Disturbance()).to_dict(),
-        "control": control_dict,
+        "reference": None if waypoints is None else waypoints.to_dict(),
+        "controller": (control or OpenLoop()).config(),
     }
+
+
+def finish(raw: dict[str, Any], raise_on_failure: bool, stacklevel: int = 3) -> Result:
+    """A :class:`Result` from the core's outcome: Ctrl-C raises :class:`Interrupted`, a
+    failure raises its :class:`SimulationError` when ``raise_on_failure``, a slack cable
+    warns."""
+    result = Result.from_core(raw)
+    if raw["keyboard_interrupt"]:
+        exc = Interrupted(f"interrupted at t = {result.t[-1] if len(result.t) else 0.0:.4f} s")
+        exc.result = result
+        raise exc
+    if result.error is not None and raise_on_failure:
+        result.error.result = result  # type: ignore[attr-defined]
+        raise result.error
+    if result.slack_time is not None and result.status == Status.SLACK_CABLE:
+        warnings.warn(
+            f"the cable went slack at t = {result.slack_time:.4f} s (min tension "
+            f"{result.min_tension:.3f} N): the rigid-cable model is invalid from then on",
+            SlackCableWarning,
+            stacklevel=stacklevel,
+        )
+    return result
 
 
 def simulate(
     plant: Plant | None = None,
     control: Control = None,
     *,
-    reference: Waypoints | None = None,
+    reference: ReferenceLike = None,
     initial: Initial | None = None,
     settings: Settings | None = None,
     disturbance: Disturbance | None = None,
@@ -66,10 +113,12 @@ def simulate(
     """Simulate one run, entirely in Rust with the GIL released.
 
     Args:
-        plant: the vehicle, payload and limits (default: the specification's, docs/spec.md §2).
+        plant: the vehicle, payload and limits (default: the specification's,
+            docs/spec.md §2).
         control: a :class:`Controller` (closed loop; needs ``reference``), an
             :class:`OpenLoop` actuator-rate schedule, or None (actuators held).
-        reference: waypoints for the closed loop.
+        reference: :class:`Waypoints` for the closed loop, or a position (x, y, z) [m] to
+            hold from t = 0 on.
         initial: the initial state (default: at rest at the origin, level, at trim).
         settings: step, duration, control period, log stride.
         disturbance: force [N] / torque [N m] schedules on the vehicle.
@@ -82,6 +131,11 @@ def simulate(
     Returns:
         A :class:`Result` of named numpy arrays. A run whose cable went slack is returned
         with status ``"slack_cable"`` and a :class:`SlackCableWarning`.
+
+    Raises:
+        ParameterError: an argument or parameter is invalid (nothing ran).
+        SimulationError: the run failed (``raise_on_failure``).
+        Interrupted: Ctrl-C (a ``KeyboardInterrupt``; ``.result`` holds the partial run).
     """
     config = run_config(
         plant,
@@ -91,25 +145,13 @@ def simulate(
         settings=settings,
         disturbance=disturbance,
     )
-    n_rotors = config["plant"]["vehicle"]["n_rotors"]
     if progress is True:
         with ProgressBar("simulating") as bar:
             raw = _core.simulate(config, bar.update)
+    elif progress is False or progress is None:
+        raw = _core.simulate(config, None)
+    elif callable(progress):
+        raw = _core.simulate(config, progress)
     else:
-        raw = _core.simulate(config, progress or None)
-    result = Result.from_core(raw, n_rotors)
-    if result.failure is not None and raise_on_failure:
-        cls = getattr(errors, result.failure["kind"], errors.SimulationError)
-        exc = cls(result.failure["message"])
-        for key in ("time", "state", "value"):
-            setattr(exc, key, result.failure.get(key))
-        exc.result = result
-        raise exc
-    if result.slack_time is not None:
-        warnings.warn(
-            f"the cable went slack at t = {result.slack_time:.4f} s (min tension "
-            f"{result.min_tension:.3f} N): the rigid-cable model is invalid from then on",
-            errors.SlackCableWarning,
-            stacklevel=2,
-        )
-    return result
+        raise parameter_error("progress", progress, "True, False or a callable (done, total)")
+    return finish(raw, raise_on_failure)

@@ -5,12 +5,23 @@ use thiserror::Error;
 /// Everything that can go wrong in `slung-core`.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SlungError {
-    /// A parameter is outside its allowed range (or not finite, or of the wrong shape).
+    /// A parameter is outside its allowed range, of the wrong type or shape.
     #[error("{name} = {value}: expected {expected}")]
     InvalidParameter {
+        /// The full path of the parameter, e.g. `plant.vehicle.mass`.
         name: String,
+        /// The value as given, printed as Python prints it.
         value: String,
+        /// What is allowed, with units.
         expected: String,
+    },
+    /// A configuration block holds a key that none of its fields has.
+    #[error("unknown key '{name}' in {block}: expected one of {allowed}")]
+    UnknownKey {
+        name: String,
+        /// `[plant.vehicle]`, or "the configuration" at the top.
+        block: String,
+        allowed: String,
     },
     /// A state became non-finite or left the region where the model is meaningful.
     #[error("simulation diverged at t = {time:.4} s: {state} = {}", show(*value))]
@@ -45,6 +56,32 @@ impl SlungError {
             expected: expected.into(),
         }
     }
+
+    /// A configuration error's parameter name with `prefix` in front (`runs[3].` for the
+    /// fourth run of a batch); other errors unchanged.
+    pub fn within(self, prefix: &str) -> Self {
+        match self {
+            SlungError::InvalidParameter {
+                name,
+                value,
+                expected,
+            } => SlungError::InvalidParameter {
+                name: format!("{prefix}{name}"),
+                value,
+                expected,
+            },
+            SlungError::UnknownKey {
+                name,
+                block,
+                allowed,
+            } => SlungError::UnknownKey {
+                name: format!("{prefix}{name}"),
+                block,
+                allowed,
+            },
+            other => other,
+        }
+    }
 }
 
 pub type Result<T> = std::result::Result<T, SlungError>;
@@ -56,66 +93,5 @@ pub(crate) fn show(value: f64) -> String {
         format!("{value:e}")
     } else {
         value.to_string()
-    }
-}
-
-/// Checks `value` is finite and strictly positive.
-pub(crate) fn positive(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(SlungError::invalid(
-            name,
-            show(value),
-            "a finite number > 0",
-        ))
-    }
-}
-
-/// Checks `value` is finite and not negative.
-pub(crate) fn non_negative(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(SlungError::invalid(
-            name,
-            show(value),
-            "a finite number >= 0",
-        ))
-    }
-}
-
-/// Checks `value` is finite.
-pub(crate) fn finite(name: &str, value: f64) -> Result<()> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(SlungError::invalid(name, show(value), "a finite number"))
-    }
-}
-
-/// Checks `value` lies in the open interval (lo, hi).
-pub(crate) fn in_open(name: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
-    if value.is_finite() && value > lo && value < hi {
-        Ok(())
-    } else {
-        Err(SlungError::invalid(
-            name,
-            show(value),
-            format!("a number in the open interval ({lo}, {hi})"),
-        ))
-    }
-}
-
-/// Checks a slice has the expected length.
-pub(crate) fn length(name: &str, got: usize, expected: usize) -> Result<()> {
-    if got == expected {
-        Ok(())
-    } else {
-        Err(SlungError::invalid(
-            name,
-            format!("{got} values"),
-            format!("{expected} values"),
-        ))
     }
 }

@@ -1,15 +1,16 @@
-//! Physical parameters with the defaults of docs/spec.md §2 (paper Table 1 where it gives a value).
+//! Physical parameters with the defaults of docs/spec.md §2 (paper Table 1 where it gives a
+//! value), each described once for reading, checking and the exported schema.
 
-use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_6};
 
-use crate::error::{finite, in_open, non_negative, positive, Result, SlungError};
+use crate::config::{Config, Field, Path, Range, Visitor};
+use crate::error::{Result, SlungError};
 
 /// Rotor speed for hover from the paper's Table 1: 29,700 rpm, in rad/s.
 pub const NOMINAL_HOVER_SPEED: f64 = 29_700.0 * std::f64::consts::PI / 30.0;
 
 /// The multirotor: rigid body and rotor geometry.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct VehicleParams {
     /// Vehicle mass M [kg].
     pub mass: f64,
@@ -23,7 +24,7 @@ pub struct VehicleParams {
     pub k_f: f64,
     /// Reaction-torque coefficient k_c [N m s^2/rad^2]: torque = k_c omega^2.
     pub k_c: f64,
-    /// Linear translational drag c_v [N s/m]: F_drag = -c_v v.
+    /// Linear translational drag c_v [N s/m]: F_drag = -c_v (v - wind).
     pub drag: f64,
     /// Whether the rotors tilt (alpha, beta); `false` is the ordinary multirotor.
     pub tilt: bool,
@@ -45,29 +46,79 @@ impl Default for VehicleParams {
     }
 }
 
-impl VehicleParams {
-    pub fn validate(&self) -> Result<()> {
-        positive("vehicle.mass", self.mass)?;
-        for (axis, &value) in ["xx", "yy", "zz"].iter().zip(&self.inertia) {
-            positive(&format!("vehicle.inertia[{axis}]"), value)?;
-        }
-        positive("vehicle.arm_length", self.arm_length)?;
-        if !(2..=64).contains(&self.n_rotors) {
-            return Err(SlungError::invalid(
-                "vehicle.n_rotors",
-                self.n_rotors,
-                "an integer in 2..=64",
-            ));
-        }
-        positive("vehicle.k_f", self.k_f)?;
-        non_negative("vehicle.k_c", self.k_c)?;
-        non_negative("vehicle.drag", self.drag)
+impl Config for VehicleParams {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<()> {
+        use Range as R;
+        v.number(
+            &Field::new("mass", R::POSITIVE, "kg", "vehicle mass M"),
+            &mut self.mass,
+        )?;
+        v.numbers(
+            &Field::new(
+                "inertia",
+                R::POSITIVE,
+                "kg m^2",
+                "principal moments of inertia (Ixx, Iyy, Izz)",
+            ),
+            &mut self.inertia,
+        )?;
+        v.number(
+            &Field::new(
+                "arm_length",
+                R::POSITIVE,
+                "m",
+                "hub distance from the centre of mass L",
+            ),
+            &mut self.arm_length,
+        )?;
+        v.integer(
+            &Field::plain(
+                "n_rotors",
+                "number of rotors n, evenly spaced, rotor 1 on body x",
+            ),
+            &mut self.n_rotors,
+            2,
+            64,
+        )?;
+        v.number(
+            &Field::new(
+                "k_f",
+                R::POSITIVE,
+                "N s^2/rad^2",
+                "thrust coefficient: f = k_f omega^2",
+            ),
+            &mut self.k_f,
+        )?;
+        v.number(
+            &Field::new(
+                "k_c",
+                R::NON_NEGATIVE,
+                "N m s^2/rad^2",
+                "reaction-torque coefficient: torque = k_c omega^2",
+            ),
+            &mut self.k_c,
+        )?;
+        v.number(
+            &Field::new(
+                "drag",
+                R::NON_NEGATIVE,
+                "N s/m",
+                "linear drag c_v: F = -c_v (v - wind)",
+            ),
+            &mut self.drag,
+        )?;
+        v.flag(
+            &Field::plain(
+                "tilt",
+                "whether the rotors tilt (alpha, beta); false: fixed rotors",
+            ),
+            &mut self.tilt,
+        )
     }
 }
 
 /// The slung payload: a point mass on a rigid massless cable.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PayloadParams {
     /// Payload mass m [kg].
     pub mass: f64,
@@ -87,17 +138,31 @@ impl Default for PayloadParams {
     }
 }
 
-impl PayloadParams {
-    pub fn validate(&self) -> Result<()> {
-        positive("payload.mass", self.mass)?;
-        positive("payload.length", self.length)?;
-        non_negative("payload.damping", self.damping)
+impl Config for PayloadParams {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<()> {
+        use Range as R;
+        v.number(
+            &Field::new("mass", R::POSITIVE, "kg", "payload mass m"),
+            &mut self.mass,
+        )?;
+        v.number(
+            &Field::new("length", R::POSITIVE, "m", "cable length l"),
+            &mut self.length,
+        )?;
+        v.number(
+            &Field::new(
+                "damping",
+                R::NON_NEGATIVE,
+                "N m s",
+                "linear damping c_theta of the swing",
+            ),
+            &mut self.damping,
+        )
     }
 }
 
 /// Actuator limits: tilt angles, rotor speeds, and their rates.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ActuatorLimits {
     /// Largest |alpha|, |beta| [rad].
     pub tilt_max: f64,
@@ -114,7 +179,7 @@ pub struct ActuatorLimits {
 impl Default for ActuatorLimits {
     fn default() -> Self {
         ActuatorLimits {
-            tilt_max: std::f64::consts::FRAC_PI_6,
+            tilt_max: FRAC_PI_6,
             tilt_rate_max: 10.0,
             omega_min: 0.2 * NOMINAL_HOVER_SPEED,
             omega_max: 1.6 * NOMINAL_HOVER_SPEED,
@@ -123,46 +188,69 @@ impl Default for ActuatorLimits {
     }
 }
 
-impl ActuatorLimits {
-    pub fn validate(&self) -> Result<()> {
-        in_open(
-            "limits.tilt_max",
-            self.tilt_max,
-            0.0,
-            std::f64::consts::FRAC_PI_2,
+impl Config for ActuatorLimits {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<()> {
+        use Range as R;
+        v.number(
+            &Field::new(
+                "tilt_max",
+                R::open(0.0, FRAC_PI_2),
+                "rad",
+                "largest |alpha|, |beta|",
+            ),
+            &mut self.tilt_max,
         )?;
-        positive("limits.tilt_rate_max", self.tilt_rate_max)?;
-        positive("limits.omega_min", self.omega_min)?;
-        finite("limits.omega_max", self.omega_max)?;
+        v.number(
+            &Field::new("tilt_rate_max", R::POSITIVE, "rad/s", "largest tilt rate"),
+            &mut self.tilt_rate_max,
+        )?;
+        v.number(
+            &Field::new("omega_min", R::POSITIVE, "rad/s", "slowest rotor speed"),
+            &mut self.omega_min,
+        )?;
+        v.number(
+            &Field::new(
+                "omega_max",
+                R::POSITIVE,
+                "rad/s",
+                "fastest rotor speed (> omega_min)",
+            ),
+            &mut self.omega_max,
+        )?;
+        v.number(
+            &Field::new(
+                "omega_rate_max",
+                R::POSITIVE,
+                "rad/s^2",
+                "largest rotor acceleration",
+            ),
+            &mut self.omega_rate_max,
+        )
+    }
+
+    fn check(&self, path: &Path) -> Result<()> {
         if self.omega_max <= self.omega_min {
-            return Err(SlungError::invalid(
-                "limits.omega_max",
-                self.omega_max,
-                format!("a speed > limits.omega_min = {}", self.omega_min),
+            return Err(path.key("omega_max").error(
+                crate::config::python_float(self.omega_max),
+                format!(
+                    "a speed > {} = {} [rad/s]",
+                    path.key("omega_min"),
+                    crate::config::python_float(self.omega_min)
+                ),
             ));
         }
-        positive("limits.omega_rate_max", self.omega_rate_max)
+        Ok(())
     }
 }
 
 /// Everything physical about the system.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PlantParams {
     pub vehicle: VehicleParams,
     pub payload: PayloadParams,
     pub limits: ActuatorLimits,
     /// Gravitational acceleration g [m/s^2], along -z.
     pub gravity: f64,
-}
-
-impl PlantParams {
-    pub fn validate(&self) -> Result<()> {
-        self.vehicle.validate()?;
-        self.payload.validate()?;
-        self.limits.validate()?;
-        positive("gravity", self.gravity)
-    }
 }
 
 impl Default for PlantParams {
@@ -173,5 +261,79 @@ impl Default for PlantParams {
             limits: ActuatorLimits::default(),
             gravity: 9.81,
         }
+    }
+}
+
+impl Config for PlantParams {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<()> {
+        v.table(
+            &Field::plain("vehicle", "the multirotor"),
+            &mut self.vehicle,
+        )?;
+        v.table(
+            &Field::plain("payload", "the slung payload"),
+            &mut self.payload,
+        )?;
+        v.table(&Field::plain("limits", "actuator limits"), &mut self.limits)?;
+        v.number(
+            &Field::new(
+                "gravity",
+                Range::POSITIVE,
+                "m/s^2",
+                "gravitational acceleration g, along -z",
+            ),
+            &mut self.gravity,
+        )
+    }
+}
+
+impl PlantParams {
+    /// Checks every parameter; errors name them under `plant.`.
+    pub fn validate(&self) -> Result<()> {
+        crate::config::validate(&mut self.clone(), &Path::root().key("plant"))
+    }
+
+    /// Rotor speed at which n equal untilted rotors carry the total weight [rad/s].
+    pub fn hover_speed(&self) -> f64 {
+        let v = &self.vehicle;
+        ((v.mass + self.payload.mass) * self.gravity / (v.n_rotors as f64 * v.k_f)).sqrt()
+    }
+
+    /// Refuses a plant whose rotors cannot carry its weight within their speed limits (or
+    /// must spin below their minimum to hover), saying by how much.
+    pub fn check_hover(&self, path: &Path) -> Result<()> {
+        let hover = self.hover_speed();
+        let limits = &self.limits;
+        let weight = (self.vehicle.mass + self.payload.mass) * self.gravity;
+        if hover > limits.omega_max {
+            let capacity =
+                self.vehicle.n_rotors as f64 * self.vehicle.k_f * limits.omega_max.powi(2);
+            return Err(SlungError::invalid(
+                path.key("payload.mass").as_str(),
+                crate::config::python_float(self.payload.mass),
+                format!(
+                    "a payload the vehicle can carry: hovering with vehicle and payload ({:.1} N) \
+                     needs rotor speed {:.1} rad/s, above limits.omega_max = {:.1} rad/s (the \
+                     rotors lift at most {:.1} N, {:.0} % of the weight); lighten the payload or \
+                     the vehicle, or raise limits.omega_max or vehicle.k_f",
+                    weight,
+                    hover,
+                    limits.omega_max,
+                    capacity,
+                    100.0 * capacity / weight
+                ),
+            ));
+        }
+        if hover < limits.omega_min {
+            return Err(SlungError::invalid(
+                path.key("limits.omega_min").as_str(),
+                crate::config::python_float(limits.omega_min),
+                format!(
+                    "a speed <= the hover speed {hover:.1} rad/s: the rotors cannot spin slowly \
+                     enough to hover"
+                ),
+            ));
+        }
+        Ok(())
     }
 }

@@ -7,7 +7,7 @@
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
-use crate::error::{length, Result, SlungError};
+use crate::error::Result;
 use crate::math::{quat_from_euler, rotation_from_quat, sin_cos_small_lanes};
 use crate::params::PlantParams;
 use crate::rotors::{Rotors, TiltTrig, Wrench};
@@ -20,13 +20,15 @@ pub const SWING: usize = 13;
 pub const SWING_RATE: usize = 15;
 pub const ACT: usize = 17;
 
-/// External disturbance acting on the vehicle at one instant.
+/// What acts on the system from outside at one instant.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Disturbance {
     /// Force on the vehicle, world frame [N].
     pub force: Vector3<f64>,
     /// Torque on the vehicle, body frame [N m].
     pub torque: Vector3<f64>,
+    /// Air velocity (wind), world frame [m/s]: drag acts on the velocity relative to it.
+    pub wind: Vector3<f64>,
 }
 
 /// Everything the dynamics compute at one state, besides the state derivative itself.
@@ -253,8 +255,7 @@ impl Plant {
 
     /// Rotor speed at which n equal untilted rotors carry the total weight [rad/s].
     pub fn hover_speed(&self) -> f64 {
-        let v = &self.params.vehicle;
-        (self.total_mass() * self.params.gravity / (v.n_rotors as f64 * v.k_f)).sqrt()
+        self.params.hover_speed()
     }
 
     /// A state at rest at `position`, attitude `euler` (roll, pitch, yaw), swing angles
@@ -276,46 +277,6 @@ impl Plant {
             *w = self.hover_speed();
         }
         x
-    }
-
-    /// Checks that an initial state has the right length, is finite, has a non-zero
-    /// quaternion and actuators inside their limits.
-    pub fn validate_state(&self, x: &[f64]) -> Result<()> {
-        length("initial_state", x.len(), self.n_states())?;
-        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(SlungError::invalid(
-                format!("initial_state[{i}] ({})", state_name(i, self.n_rotors())),
-                x[i],
-                "a finite number",
-            ));
-        }
-        let q_norm = x[QUAT..QUAT + 4].iter().map(|v| v * v).sum::<f64>().sqrt();
-        if q_norm < 1e-9 {
-            return Err(SlungError::invalid(
-                "initial_state attitude quaternion",
-                q_norm,
-                "a non-zero quaternion",
-            ));
-        }
-        if x[SWING + 1].abs() >= std::f64::consts::FRAC_PI_2 {
-            return Err(SlungError::invalid(
-                "initial_state theta_y",
-                x[SWING + 1],
-                "|theta_y| < pi/2 (the swing parametrisation is singular there)",
-            ));
-        }
-        for j in 0..self.n_actuators() {
-            let (lo, hi) = self.actuator_bounds(j);
-            let v = x[ACT + j];
-            if v < lo - 1e-12 || v > hi + 1e-12 {
-                return Err(SlungError::invalid(
-                    format!("initial_state {}", state_name(ACT + j, self.n_rotors())),
-                    v,
-                    format!("a value in [{lo}, {hi}] (actuator limits)"),
-                ));
-            }
-        }
-        Ok(())
     }
 
     /// The dynamics at state `x` under a disturbance: everything but the actuator rates,
@@ -361,7 +322,7 @@ impl Plant {
         //   m l J^T p'' + m l^2 J^T J theta'' = -c theta' - m l J^T (l h + g e3)
         // with J^T J = diag(cos^2 theta_y, 1). Eliminating p'' (Schur complement) leaves a
         // diagonal 2x2 system for theta''.
-        let force = rotation * force_body - velocity * vehicle.drag + dist.force;
+        let force = rotation * force_body - (velocity - dist.wind) * vehicle.drag + dist.force;
         let b1 = force - Vector3::new(0.0, 0.0, total * g) - cable.h * (m * l);
         let lhg = cable.h * l + Vector3::new(0.0, 0.0, g);
         let b2 = Vector2::new(
@@ -558,6 +519,15 @@ fn gated_rate(value: f64, u: f64, lower: f64, upper: f64) -> f64 {
     } else {
         u
     }
+}
+
+/// Labels of the 3n actuator values of a plant with `n` rotors: `alpha_1`..`alpha_n`,
+/// `beta_1`..`beta_n`, `omega_1`..`omega_n`.
+pub fn actuator_labels(n: usize) -> Vec<String> {
+    ["alpha", "beta", "omega"]
+        .iter()
+        .flat_map(|kind| (1..=n).map(move |i| format!("{kind}_{i}")))
+        .collect()
 }
 
 /// Human-readable name of state component `i` of a plant with `n` rotors.

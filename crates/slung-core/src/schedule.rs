@@ -1,18 +1,64 @@
-//! Piecewise-constant schedules: disturbances, open-loop inputs and waypoints.
+//! Schedules of time: piecewise-constant (disturbances, open-loop inputs) and piecewise-
+//! linear (the wind).
 
-use serde::{Deserialize, Serialize};
-
-use crate::error::{Result, SlungError};
+use crate::config::{Config, Field, Len, Path, Range, Visitor};
+use crate::error::Result;
+use crate::reference::check_increasing;
 
 /// A piecewise-constant signal: `values[i]` holds from `times[i]` until `times[i + 1]`;
 /// before `times[0]` the signal is zero.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Schedule {
     /// Switching times [s], strictly increasing.
     pub times: Vec<f64>,
     /// One row per switching time.
     pub values: Vec<Vec<f64>>,
+}
+
+impl Config for Schedule {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<()> {
+        v.vector(
+            &Field::new(
+                "times",
+                Range::ANY,
+                "s",
+                "switching times, strictly increasing",
+            ),
+            &mut self.times,
+            Len::Any,
+        )?;
+        v.rows(
+            &Field::plain("values", "one row per time, held until the next time"),
+            &mut self.values,
+        )
+    }
+
+    fn check(&self, path: &Path) -> Result<()> {
+        check_rows(path, &self.times, &self.values)
+    }
+}
+
+/// Times strictly increasing, one row per time.
+fn check_rows(path: &Path, times: &[f64], values: &[Vec<f64>]) -> Result<()> {
+    check_increasing(&path.key("times"), times)?;
+    if values.len() != times.len() {
+        return Err(path.key("values").error(
+            format!("{} rows", values.len()),
+            format!("one row per time ({} rows)", times.len()),
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses rows whose width is not `width` (`what` says what a row holds).
+fn check_width(path: &Path, values: &[Vec<f64>], width: usize, what: &str) -> Result<()> {
+    match values.iter().position(|row| row.len() != width) {
+        None => Ok(()),
+        Some(i) => Err(path.key("values").index(i).error(
+            format!("{} values", values[i].len()),
+            format!("{width} values ({what})"),
+        )),
+    }
 }
 
 impl Schedule {
@@ -24,41 +70,9 @@ impl Schedule {
         }
     }
 
-    /// Checks shape and values; `name` names the schedule in errors.
-    pub fn validate(&self, name: &str, width: usize) -> Result<()> {
-        if self.times.len() != self.values.len() {
-            return Err(SlungError::invalid(
-                format!("{name}.values"),
-                format!("{} rows", self.values.len()),
-                format!("one row per time ({} rows)", self.times.len()),
-            ));
-        }
-        for (i, t) in self.times.iter().enumerate() {
-            if !t.is_finite() || (i > 0 && *t <= self.times[i - 1]) {
-                return Err(SlungError::invalid(
-                    format!("{name}.times[{i}]"),
-                    t,
-                    "finite, strictly increasing times",
-                ));
-            }
-        }
-        for (i, row) in self.values.iter().enumerate() {
-            if row.len() != width {
-                return Err(SlungError::invalid(
-                    format!("{name}.values[{i}]"),
-                    format!("{} values", row.len()),
-                    format!("{width} values"),
-                ));
-            }
-            if let Some(j) = row.iter().position(|v| !v.is_finite()) {
-                return Err(SlungError::invalid(
-                    format!("{name}.values[{i}][{j}]"),
-                    row[j],
-                    "a finite number",
-                ));
-            }
-        }
-        Ok(())
+    /// Refuses rows of another width than `width` (`what` says what a row holds).
+    pub fn check_width(&self, path: &Path, width: usize, what: &str) -> Result<()> {
+        check_width(path, &self.values, width, what)
     }
 
     /// The row in force at time t, or None before the first switching time.
@@ -86,6 +100,73 @@ impl Schedule {
     }
 }
 
+/// A piecewise-linear signal through `(times[i], values[i])`: linear between samples, the
+/// first value before the first time and the last after the last; zero when empty.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LinearSchedule {
+    /// Sample times [s], strictly increasing.
+    pub times: Vec<f64>,
+    /// One row per time.
+    pub values: Vec<Vec<f64>>,
+}
+
+impl Config for LinearSchedule {
+    fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<()> {
+        v.vector(
+            &Field::new(
+                "times",
+                Range::ANY,
+                "s",
+                "sample times, strictly increasing",
+            ),
+            &mut self.times,
+            Len::Any,
+        )?;
+        v.rows(
+            &Field::plain("values", "one row per time, linear in between"),
+            &mut self.values,
+        )
+    }
+
+    fn check(&self, path: &Path) -> Result<()> {
+        check_rows(path, &self.times, &self.values)
+    }
+}
+
+impl LinearSchedule {
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
+    /// Refuses rows of another width than `width`.
+    pub fn check_width(&self, path: &Path, width: usize, what: &str) -> Result<()> {
+        check_width(path, &self.values, width, what)
+    }
+
+    /// Writes the value at time `t` into `out`.
+    #[inline]
+    pub fn fill(&self, t: f64, out: &mut [f64]) {
+        let n = self.times.len();
+        if n == 0 {
+            out.fill(0.0);
+            return;
+        }
+        let i = self.times.partition_point(|&ti| ti <= t);
+        if i == 0 {
+            out.copy_from_slice(&self.values[0]);
+        } else if i == n {
+            out.copy_from_slice(&self.values[n - 1]);
+        } else {
+            let (t0, t1) = (self.times[i - 1], self.times[i]);
+            let s = (t - t0) / (t1 - t0);
+            let (a, b) = (&self.values[i - 1], &self.values[i]);
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = a[k] + s * (b[k] - a[k]);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,16 +185,41 @@ mod tests {
 
     #[test]
     fn rejects_bad_shapes_and_orders() {
+        let path = Path::root().key("disturbance").key("force");
         let bad_order = Schedule {
             times: vec![1.0, 1.0],
             values: vec![vec![0.0], vec![0.0]],
         };
-        assert!(bad_order.validate("s", 1).is_err());
+        let err = bad_order.check(&path).unwrap_err().to_string();
+        assert!(err.contains("disturbance.force.times[1] = 1.0"), "{err}");
         let bad_width = Schedule {
             times: vec![0.0],
             values: vec![vec![0.0, 1.0]],
         };
-        let err = bad_width.validate("disturbance.force", 3).unwrap_err();
-        assert!(err.to_string().contains("disturbance.force.values[0]"));
+        let err = bad_width.check_width(&path, 3, "x, y, z").unwrap_err();
+        assert!(
+            err.to_string().contains("disturbance.force.values[0]"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn linear_schedule_interpolates_and_holds_its_ends() {
+        let s = LinearSchedule {
+            times: vec![1.0, 3.0],
+            values: vec![vec![0.0, 2.0], vec![4.0, -2.0]],
+        };
+        let at = |t: f64| {
+            let mut out = [0.0; 2];
+            s.fill(t, &mut out);
+            out
+        };
+        assert_eq!(at(0.0), [0.0, 2.0]);
+        assert_eq!(at(2.0), [2.0, 0.0]);
+        assert_eq!(at(2.5), [3.0, -1.0]);
+        assert_eq!(at(9.0), [4.0, -2.0]);
+        let mut out = [7.0; 3];
+        LinearSchedule::default().fill(1.0, &mut out);
+        assert_eq!(out, [0.0; 3]);
     }
 }

@@ -6,15 +6,20 @@
 //!
 //! Measured values are printed (`cargo test -p slung-core --test control -- --nocapture`).
 
+mod common;
+
+use common::{column, max_abs_diff, state_at};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use slung_core::control::{
     evaluate_chains, AdaptiveConfig, AdaptiveTarget, Allocator, ChainGains, ChainInput,
-    ChainOutput, ChainPowers, Mssc, MsscConfig, Waypoints,
+    ChainOutput, ChainPowers, Mssc, MsscConfig,
 };
 use slung_core::plant::{ACT, RATE, VEL};
+use slung_core::reference::{Reference as Tracked, ReferenceSpec, Waypoints};
 use slung_core::schedule::Schedule;
-use slung_core::sim::{ControlSpec, InitialState, Outcome, SimSettings};
+use slung_core::sim::Outcome;
 use slung_core::{simulate, Disturbance, PayloadParams, Plant, PlantParams, RunConfig, SlungError};
+use slung_core::{ControllerSpec, InitialState, SimSettings};
 
 // ---------------------------------------------------------------------------------------
 // helpers
@@ -32,10 +37,9 @@ fn paper_step(config: MsscConfig) -> RunConfig {
             ..InitialState::default()
         },
         disturbance: Default::default(),
-        control: ControlSpec::Mssc {
-            config,
-            reference: hold_at(TARGET),
-        },
+        wind: Default::default(),
+        reference: Some(ReferenceSpec::Waypoints(hold_at(TARGET))),
+        controller: ControllerSpec::Mssc(config),
     }
 }
 
@@ -47,6 +51,10 @@ fn hold_at(p: [f64; 3]) -> Waypoints {
     }
 }
 
+fn hold_ref(p: [f64; 3]) -> std::sync::Arc<dyn Tracked> {
+    ReferenceSpec::Waypoints(hold_at(p)).build()
+}
+
 fn adaptive() -> MsscConfig {
     MsscConfig {
         adaptive: Some(AdaptiveConfig::default()),
@@ -56,15 +64,6 @@ fn adaptive() -> MsscConfig {
 
 fn run(config: RunConfig) -> Outcome {
     simulate(config).expect("a valid configuration")
-}
-
-fn column(out: &Outcome, name: &str, i: usize) -> Vec<f64> {
-    let f = out
-        .log
-        .field(name)
-        .unwrap_or_else(|| panic!("no log field {name}"));
-    assert!(i < f.width);
-    f.data.iter().skip(i).step_by(f.width).copied().collect()
 }
 
 /// First time after which |y - target| <= band for every later sample (the first sample
@@ -92,14 +91,6 @@ fn max_swing_deg(out: &Outcome, from: f64, to: f64) -> f64 {
         }
     }
     m.to_degrees()
-}
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
 }
 
 /// What scenario 1 measures.
@@ -231,7 +222,7 @@ fn allocation_meets_the_demand_and_the_null_space_term_changes_nothing_of_bu() {
             null_space_gain,
             ..MsscConfig::default()
         };
-        let mut m = Mssc::new(config, &hold_at([0.0; 3]), &plant).unwrap();
+        let mut m = Mssc::new(config, hold_ref([0.0; 3]), &plant).unwrap();
         m.sample(0.0, &x, &rates, &[], &plant, 1e-3).clone()
     };
     let s = sample_with(1.0);
@@ -606,7 +597,7 @@ fn adaptive_rates_from_the_sample_equal_the_direct_ones() {
     let plant = Plant::new(PlantParams::default()).unwrap();
     let x = off_trim_state(&plant);
     let rates = plant.rates(&x, &Disturbance::default());
-    let mut m = Mssc::new(adaptive(), &hold_at(TARGET), &plant).unwrap();
+    let mut m = Mssc::new(adaptive(), hold_ref(TARGET), &plant).unwrap();
     let mut rng = Rng(42);
     let states: Vec<f64> = (0..m.n_states()).map(|_| rng.range(0.0, 0.4)).collect();
     for t in [0.0, 0.5, 3.0] {
@@ -619,6 +610,84 @@ fn adaptive_rates_from_the_sample_equal_the_direct_ones() {
         assert_eq!(reused, direct, "t = {t}");
         assert!(direct.iter().any(|v| *v != 0.0));
     }
+}
+
+/// What the log holds under "reference", "sliding", "z2d", "z3d" and "w" is what the chain
+/// of docs/spec.md §5 gives at the logged state: the state is rebuilt from the log and
+/// the errors and the chain are evaluated again, independently of the controller code.
+#[test]
+fn logged_controller_signals_match_an_independent_evaluation_at_the_logged_state() {
+    let config = MsscConfig::default();
+    let mut cfg = paper_step(config.clone());
+    cfg.settings.duration = 2.0;
+    let out = run(cfg.clone());
+    let plant = Plant::new(cfg.plant.clone()).unwrap();
+    let l = plant.params.payload.length;
+    let width = |name: &str| out.log.field(name).unwrap().width();
+    assert_eq!(
+        (width("sliding"), width("z2d"), width("reference")),
+        (18, 6, 3)
+    );
+    let (mut compared, mut moving) = (0, 0);
+    for k in (0..out.log.len()).step_by(97) {
+        let x = state_at(&plant, &out, k);
+        let rates = plant.rates(&x, &Disturbance::default());
+        assert_eq!(common::row(&out, "reference", k), &TARGET[..], "sample {k}");
+        let attitude_error = slung_core::math::log_so3(&rates.rotation);
+        let offset = rates.cable * (config.swing_gain * l);
+        for c in 0..6 {
+            let (z, z2d_offset, v_max, a_max) = if c < 3 {
+                let e = [x[c] - TARGET[c], x[VEL + c], rates.accel[c]];
+                let off = if c < 2 { offset[c] } else { 0.0 };
+                (e, off, config.v_max, config.a_max)
+            } else {
+                let a = c - 3;
+                let e = [attitude_error[a], x[RATE + a], rates.ang_accel[a]];
+                (e, 0.0, f64::INFINITY, f64::INFINITY)
+            };
+            let logged = |name: &str, i: usize| common::row(&out, name, k)[i];
+            let got = ChainOutput {
+                s: [
+                    logged("sliding", 3 * c),
+                    logged("sliding", 3 * c + 1),
+                    logged("sliding", 3 * c + 2),
+                ],
+                z2d: logged("z2d", c),
+                z3d: logged("z3d", c),
+                w: logged("w", c),
+            };
+            let expected = chain_by_the_spec(
+                config.q,
+                config.gamma,
+                config.k,
+                config.nu,
+                config.switching_gain,
+                config.boundary_layer,
+                v_max,
+                a_max,
+                z2d_offset,
+                z,
+                &got,
+            );
+            let values = [got.s[0], got.s[1], got.s[2], got.z2d, got.z3d, got.w];
+            for (i, (v, e)) in values.iter().zip(expected).enumerate() {
+                // The rebuilt attitude differs from the logged run's by the round-trip
+                // through Euler angles (~1e-16): agreement to 1e-7 of each term's scale.
+                let close = (v - e.value).abs() <= 1e-7 * e.scale.max(1e-9);
+                assert!(
+                    close,
+                    "sample {k}, channel {c}, value {i}: {v} logged, {} evaluated",
+                    e.value
+                );
+            }
+            moving += usize::from(got.w.abs() > 1e-3);
+            compared += 1;
+        }
+    }
+    assert!(
+        compared >= 100 && moving > 20,
+        "{compared} channels compared, {moving} moving"
+    );
 }
 
 // ---------------------------------------------------------------------------------------
@@ -705,13 +774,12 @@ fn swing_decay_rate(swing_gain: f64) -> (f64, f64, f64) {
             ..InitialState::default()
         },
         disturbance: Default::default(),
-        control: ControlSpec::Mssc {
-            config: MsscConfig {
-                swing_gain,
-                ..MsscConfig::default()
-            },
-            reference: hold_at([0.0; 3]),
-        },
+        wind: Default::default(),
+        reference: Some(ReferenceSpec::Waypoints(hold_at([0.0; 3]))),
+        controller: ControllerSpec::Mssc(MsscConfig {
+            swing_gain,
+            ..MsscConfig::default()
+        }),
     });
     assert!(out.failure.is_none());
     let a1 = max_swing_deg(&out, 0.0, 4.0);
@@ -755,13 +823,12 @@ fn small_z_step(nu: f64) -> Outcome {
         },
         initial: InitialState::default(),
         disturbance: Default::default(),
-        control: ControlSpec::Mssc {
-            config: MsscConfig {
-                nu: [nu; 3],
-                ..MsscConfig::default()
-            },
-            reference: hold_at([0.0, 0.0, 0.05]),
-        },
+        wind: Default::default(),
+        reference: Some(ReferenceSpec::Waypoints(hold_at([0.0, 0.0, 0.05]))),
+        controller: ControllerSpec::Mssc(MsscConfig {
+            nu: [nu; 3],
+            ..MsscConfig::default()
+        }),
     })
 }
 
@@ -1028,7 +1095,7 @@ fn attitude_keeps_priority_under_a_large_late_pulse() {
 
 fn check_adaptive_gains(out: &Outcome, field: &str, width: usize, cap: f64) -> (f64, usize) {
     let f = out.log.field(field).unwrap();
-    assert_eq!(f.width, width);
+    assert_eq!(f.width(), width);
     let rows = f.data.len() / width;
     let mut top: f64 = 0.0;
     let mut at_cap = 0;
@@ -1150,7 +1217,7 @@ fn paper_preset_is_refused_without_allow_unproven_and_reported_with_it() {
         ..paper_preset()
     };
     let plant = Plant::new(PlantParams::default()).unwrap();
-    match Mssc::new(strict.clone(), &hold_at(TARGET), &plant) {
+    match Mssc::new(strict.clone(), hold_ref(TARGET), &plant) {
         Err(SlungError::InvalidParameter { name, expected, .. }) => {
             assert!(name.contains("gamma"), "error names {name}");
             println!("without allow_unproven: {name}: {expected}");
@@ -1194,7 +1261,7 @@ fn fixed_rotors_are_refused_with_a_clear_error() {
     cfg.plant.vehicle.tilt = false;
     match simulate(cfg.clone()) {
         Err(SlungError::InvalidParameter { name, expected, .. }) => {
-            assert_eq!(name, "vehicle.tilt");
+            assert_eq!(name, "plant.vehicle.tilt");
             assert!(expected.contains("fully actuated"), "{expected}");
         }
         other => panic!(
@@ -1204,7 +1271,7 @@ fn fixed_rotors_are_refused_with_a_clear_error() {
     }
     let plant = Plant::new(cfg.plant).unwrap();
     assert!(matches!(
-        Mssc::new(MsscConfig::default(), &hold_at(TARGET), &plant),
-        Err(SlungError::InvalidParameter { ref name, .. }) if name == "vehicle.tilt"
+        Mssc::new(MsscConfig::default(), hold_ref(TARGET), &plant),
+        Err(SlungError::InvalidParameter { ref name, .. }) if name == "plant.vehicle.tilt"
     ));
 }

@@ -6,13 +6,21 @@
 //!
 //! Measured values are printed (`cargo test -p slung-core --test physics -- --nocapture`).
 
+mod common;
+
+use common::{column, max_abs_diff, row, state_at};
 use nalgebra::Vector3;
-use slung_core::math::{quat_from_euler, rotation_from_euler};
+use slung_core::control::OpenLoopConfig;
+use slung_core::math::rotation_from_euler;
 use slung_core::params::NOMINAL_HOVER_SPEED;
-use slung_core::plant::{ACT, POS, QUAT, RATE, SWING, SWING_RATE, VEL};
+use slung_core::plant::{ACT, POS, RATE, SWING, VEL};
+use slung_core::run_config::DisturbanceSchedules;
 use slung_core::schedule::Schedule;
-use slung_core::sim::{ControlSpec, DisturbanceSchedules, InitialState, Outcome, SimSettings};
-use slung_core::{Disturbance, Plant, PlantParams, RunConfig, Simulation, SlungError};
+use slung_core::sim::Outcome;
+use slung_core::{
+    ControllerSpec, Disturbance, InitialState, Plant, PlantParams, RunConfig, SimSettings,
+    Simulation, SlungError,
+};
 
 // ---------------------------------------------------------------------------------------
 // helpers
@@ -35,8 +43,8 @@ fn settings(dt: f64, duration: f64) -> SimSettings {
     }
 }
 
-fn open_loop(schedule: Schedule) -> ControlSpec {
-    ControlSpec::OpenLoop { schedule }
+fn open_loop(schedule: Schedule) -> ControllerSpec {
+    ControllerSpec::OpenLoop(OpenLoopConfig { schedule })
 }
 
 fn run(plant: PlantParams, settings: SimSettings, initial: InitialState) -> (Plant, Outcome) {
@@ -53,54 +61,20 @@ fn run_with(
     plant: PlantParams,
     settings: SimSettings,
     initial: InitialState,
-    control: ControlSpec,
+    controller: ControllerSpec,
     disturbance: DisturbanceSchedules,
 ) -> (Plant, Outcome) {
-    let mut sim = Simulation::new(RunConfig {
+    let sim = Simulation::new(RunConfig {
         plant,
         settings,
         initial,
         disturbance,
-        control,
+        controller,
+        ..RunConfig::default()
     })
     .expect("valid configuration");
     let plant = sim.plant().clone();
-    (plant, sim.run())
-}
-
-/// Column `i` of the logged field `name`.
-fn column(out: &Outcome, name: &str, i: usize) -> Vec<f64> {
-    let f = out.log.field(name).expect("logged field");
-    assert!(i < f.width);
-    f.data.iter().skip(i).step_by(f.width).copied().collect()
-}
-
-/// Row `k` of the logged field `name`.
-fn row<'a>(out: &'a Outcome, name: &str, k: usize) -> &'a [f64] {
-    let f = out.log.field(name).expect("logged field");
-    &f.data[k * f.width..(k + 1) * f.width]
-}
-
-/// The plant state at logged sample `k`, rebuilt from the log (attitude through the
-/// logged Euler angles: the quaternion may come back with the opposite sign, which is
-/// the same rotation).
-fn state_at(plant: &Plant, out: &Outcome, k: usize) -> Vec<f64> {
-    let mut x = vec![0.0; plant.n_states()];
-    x[POS..POS + 3].copy_from_slice(row(out, "position", k));
-    x[VEL..VEL + 3].copy_from_slice(row(out, "velocity", k));
-    let e = row(out, "euler", k);
-    x[QUAT..QUAT + 4].copy_from_slice(&quat_from_euler(e[0], e[1], e[2]));
-    x[RATE..RATE + 3].copy_from_slice(row(out, "body_rate", k));
-    x[SWING..SWING + 2].copy_from_slice(row(out, "swing", k));
-    x[SWING_RATE..SWING_RATE + 2].copy_from_slice(row(out, "swing_rate", k));
-    x[ACT..].copy_from_slice(row(out, "actuators", k));
-    x
-}
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    (plant, sim.run().expect("the log fits in memory"))
 }
 
 fn assert_completed(out: &Outcome) {

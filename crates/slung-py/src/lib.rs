@@ -1,171 +1,111 @@
 //! Python bindings of `slung-core`: conversion and error mapping only, no physics.
 
+mod convert;
 mod errors;
+mod run;
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde::de::DeserializeOwned;
+use slung_core::config::{read_at, schema as core_schema, to_value as core_to_value, Path};
 use slung_core::control::{AdaptiveConfig, MsscConfig};
-use slung_core::sim::{InitialState, Outcome, SimSettings};
-use slung_core::{Disturbance, Plant, PlantParams, RunConfig, Simulation};
+use slung_core::run_config::InitialState;
+use slung_core::{ControllerSpec, Disturbance, Plant, PlantParams, RunConfig, SimSettings};
 
-/// A config block from plain Python data; a wrong key, type or shape names its path
-/// ("config.plant.vehicle.inertia: invalid length 2, expected an array of length 3").
-fn parse<T: DeserializeOwned>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<T> {
-    let mut de = pythonize::Depythonizer::from_object(obj);
-    serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        let name = if path == "." {
-            what.to_string()
-        } else {
-            format!("{what}.{path}")
-        };
-        errors::config_error(obj.py(), &name, e.into_inner())
-    })
-}
+use convert::{field_info, to_python, to_value};
 
-fn to_python<T: serde::Serialize>(py: Python<'_>, value: &T) -> PyResult<PyObject> {
-    Ok(pythonize::pythonize(py, value)
-        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
-        .unbind())
-}
-
-fn vector3(py: Python<'_>, values: &[f64], name: &str) -> PyResult<nalgebra::Vector3<f64>> {
-    if values.len() != 3 {
-        return Err(errors::to_py_value(py, name, values.len(), 3));
-    }
-    Ok(nalgebra::Vector3::new(values[0], values[1], values[2]))
+/// A configuration block that sits at `path` (`plant`, `controller`) from Python data.
+fn read_block<T: slung_core::config::Config>(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    path: &str,
+) -> PyResult<T> {
+    read_at(&to_value(obj)?, &Path::root().key(path))
+        .map_err(|e| errors::with_given_value(py, errors::to_py(py, e), obj, path))
 }
 
 fn build_plant(py: Python<'_>, plant: &Bound<'_, PyAny>) -> PyResult<Plant> {
-    Plant::new(parse::<PlantParams>(plant, "plant")?).map_err(|e| errors::to_py(py, e))
+    Plant::new(read_block::<PlantParams>(py, plant, "plant")?).map_err(|e| errors::to_py(py, e))
 }
 
-fn outcome_to_python(py: Python<'_>, outcome: Outcome) -> PyResult<PyObject> {
-    let out = PyDict::new(py);
-    let fields = PyDict::new(py);
-    let n = outcome.log.len();
-    for field in outcome.log.fields {
-        let array = PyArray1::from_vec(py, field.data);
-        if field.width == 1 {
-            fields.set_item(field.name, array)?;
-        } else {
-            fields.set_item(field.name, array.reshape([n, field.width])?)?;
-        }
+fn vector3(
+    py: Python<'_>,
+    values: Option<Vec<f64>>,
+    name: &str,
+) -> PyResult<nalgebra::Vector3<f64>> {
+    match values {
+        None => Ok(nalgebra::Vector3::zeros()),
+        Some(v) if v.len() == 3 => Ok(nalgebra::Vector3::new(v[0], v[1], v[2])),
+        Some(v) => Err(errors::parameter(
+            py,
+            name,
+            &format!("{} values", v.len()),
+            "3 values (x, y, z)",
+        )),
     }
-    out.set_item("fields", fields)?;
-    match &outcome.failure {
-        Some(e) => out.set_item("failure", errors::failure_dict(py, e)?)?,
-        None => out.set_item("failure", py.None())?,
-    }
-    out.set_item("slack_time", outcome.slack_time)?;
-    out.set_item("min_tension", outcome.min_tension)?;
-    out.set_item("steps", outcome.steps)?;
-    out.set_item("final_state", PyArray1::from_vec(py, outcome.final_state))?;
-    Ok(out.into_any().unbind())
 }
 
-/// Runs one simulation described by `config` (see `slung.simulate`). The loop runs in
-/// Rust with the GIL released; `progress(done, total)` is called about 100 times with
-/// strictly increasing `done` and may return False to stop the run (it is not called
-/// again after that). An exception raised by `progress` stops the run and is re-raised.
+/// Checks a whole run configuration in one call, as `simulate` would, without running it.
+/// Returns the configuration with every default filled in (`config`), the memory the run
+/// would hold with its whole log kept (`memory_bytes`) and, for the FT-MSSC, the stability
+/// theorem's conditions its settings break (`theory_violations`). `source` (a scenario
+/// file) is named in errors, and set as their `file`.
 #[pyfunction]
-#[pyo3(signature = (config, progress=None))]
-fn simulate(
+#[pyo3(signature = (config, source=None))]
+fn validate_config(
     py: Python<'_>,
     config: &Bound<'_, PyAny>,
-    progress: Option<PyObject>,
+    source: Option<&str>,
 ) -> PyResult<PyObject> {
-    let run: RunConfig = parse(config, "config")?;
-    let mut sim = Simulation::new(run).map_err(|e| errors::to_py(py, e))?;
-    let total = sim.steps();
-    let mut callback_error: Option<PyErr> = None;
-    let mut last_done: Option<usize> = None;
-    let mut stopped = false;
-    let outcome = py.allow_threads(|| {
-        sim.run_with_progress(|done| {
-            if stopped || last_done == Some(done) {
-                return !stopped;
-            }
-            last_done = Some(done);
-            Python::with_gil(|py| {
-                let go = if py.check_signals().is_err() {
-                    false
-                } else {
-                    match &progress {
-                        Some(cb) => match cb.call1(py, (done, total)) {
-                            Ok(ret) => !matches!(ret.extract::<bool>(py), Ok(false)),
-                            Err(e) => {
-                                callback_error = Some(e);
-                                false
-                            }
-                        },
-                        None => true,
-                    }
-                };
-                stopped = !go;
-                go
-            })
-        })
-    });
-    if let Some(e) = callback_error {
-        return Err(e);
-    }
-    outcome_to_python(py, outcome)
-}
-
-/// Runs many configurations across `threads` worker threads (0: one per core) with the GIL
-/// released. Returns one outcome dict per configuration, in order; a configuration error
-/// raises ParameterError naming the configuration's index.
-#[pyfunction]
-#[pyo3(signature = (configs, threads=0))]
-fn simulate_batch(
-    py: Python<'_>,
-    configs: Vec<Bound<'_, PyAny>>,
-    threads: usize,
-) -> PyResult<Vec<PyObject>> {
-    let runs = configs
-        .iter()
-        .enumerate()
-        .map(|(i, c)| parse::<RunConfig>(c, &format!("configs[{i}]")))
-        .collect::<PyResult<Vec<_>>>()?;
-    let outcomes = py.allow_threads(|| slung_core::simulate_many(runs, threads));
-    outcomes
-        .into_iter()
-        .enumerate()
-        .map(|(i, o)| match o {
-            Ok(outcome) => outcome_to_python(py, outcome),
-            Err(e) => Err(errors::to_py(py, with_index(e, i))),
-        })
-        .collect()
-}
-
-/// Prefixes a parameter error's name with the index of the configuration it came from.
-fn with_index(err: slung_core::SlungError, i: usize) -> slung_core::SlungError {
-    match err {
-        slung_core::SlungError::InvalidParameter {
-            name,
-            value,
-            expected,
-        } => slung_core::SlungError::InvalidParameter {
-            name: format!("configs[{i}].{name}"),
-            value,
-            expected,
-        },
-        other => other,
-    }
+    let with_file = |e: PyErr| {
+        let _ = e.value(py).setattr("file", source);
+        e
+    };
+    let run: RunConfig = run::read_config(py, config, source).map_err(with_file)?;
+    let normalised = core_to_value(&run);
+    let violations = match &run.controller {
+        ControllerSpec::Mssc(c) => c.theory_violations(),
+        ControllerSpec::OpenLoop(_) => Vec::new(),
+    };
+    let sim = slung_core::Simulation::new(run).map_err(|e| {
+        with_file(errors::with_given_value(
+            py,
+            errors::to_py_from(py, &e, source),
+            config,
+            "",
+        ))
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("config", to_python(py, &normalised)?)?;
+    out.set_item("memory_bytes", sim.memory_bytes())?;
+    out.set_item("theory_violations", violations)?;
+    Ok(out.into_any().unbind())
 }
 
 /// The default parameters of every configuration block, as plain dicts.
 #[pyfunction]
 fn defaults(py: Python<'_>) -> PyResult<PyObject> {
     let out = PyDict::new(py);
-    out.set_item("plant", to_python(py, &PlantParams::default())?)?;
-    out.set_item("settings", to_python(py, &SimSettings::default())?)?;
-    out.set_item("initial", to_python(py, &InitialState::default())?)?;
-    out.set_item("controller", to_python(py, &MsscConfig::default())?)?;
-    out.set_item("adaptive", to_python(py, &AdaptiveConfig::default())?)?;
+    out.set_item(
+        "plant",
+        to_python(py, &core_to_value(&PlantParams::default()))?,
+    )?;
+    out.set_item(
+        "settings",
+        to_python(py, &core_to_value(&SimSettings::default()))?,
+    )?;
+    out.set_item(
+        "initial",
+        to_python(py, &core_to_value(&InitialState::default()))?,
+    )?;
+    out.set_item(
+        "controller",
+        to_python(py, &core_to_value(&MsscConfig::default()))?,
+    )?;
+    out.set_item(
+        "adaptive",
+        to_python(py, &core_to_value(&AdaptiveConfig::default()))?,
+    )?;
     out.set_item(
         "nominal_hover_speed",
         slung_core::params::NOMINAL_HOVER_SPEED,
@@ -173,18 +113,20 @@ fn defaults(py: Python<'_>) -> PyResult<PyObject> {
     Ok(out.into_any().unbind())
 }
 
-/// Validates a plant description; returns nothing or raises ParameterError.
+/// Every field of the run configuration: path, kind, rule, unit, default, meaning.
 #[pyfunction]
-fn validate_plant(py: Python<'_>, plant: &Bound<'_, PyAny>) -> PyResult<()> {
-    build_plant(py, plant).map(|_| ())
+fn schema(py: Python<'_>) -> PyResult<Vec<PyObject>> {
+    core_schema::<RunConfig>()
+        .iter()
+        .map(|f| field_info(py, f))
+        .collect()
 }
 
-/// Validates a controller description; returns the theory conditions it breaks.
+/// Checks an FT-MSSC configuration (the `[controller]` block without its `kind`);
+/// returns the conditions of the stability theorem it breaks (empty when none).
 #[pyfunction]
-fn validate_controller(py: Python<'_>, controller: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
-    let config: MsscConfig = parse(controller, "controller")?;
-    config.validate().map_err(|e| errors::to_py(py, e))?;
-    Ok(config.theory_violations())
+fn controller_violations(py: Python<'_>, controller: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
+    Ok(read_block::<MsscConfig>(py, controller, "controller")?.theory_violations())
 }
 
 /// The hover trim speed of a plant [rad/s].
@@ -201,15 +143,18 @@ fn initial_state<'py>(
     initial: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let plant = build_plant(py, plant)?;
-    let init: InitialState = parse(initial, "initial")?;
-    let x = init.to_state(&plant).map_err(|e| errors::to_py(py, e))?;
+    let init: InitialState = read_block(py, initial, "initial")?;
+    let x = init
+        .to_state(&plant, &Path::root().key("initial"))
+        .map_err(|e| errors::to_py(py, e))?;
     Ok(PyArray1::from_vec(py, x))
 }
 
-/// The plant dynamics at one state: the state derivative under actuator rates `u` and
-/// a disturbance (force [N], world; torque [N m], body), and the derived quantities.
+/// The plant dynamics at one state: the state derivative under actuator rates `u`, a
+/// disturbance (force [N], world; torque [N m], body) and wind [m/s], world, and the
+/// derived quantities.
 #[pyfunction]
-#[pyo3(signature = (plant, state, u, force=None, torque=None))]
+#[pyo3(signature = (plant, state, u, force=None, torque=None, wind=None))]
 fn plant_derivative<'py>(
     py: Python<'py>,
     plant: &Bound<'py, PyAny>,
@@ -217,19 +162,29 @@ fn plant_derivative<'py>(
     u: PyReadonlyArray1<'py, f64>,
     force: Option<Vec<f64>>,
     torque: Option<Vec<f64>>,
+    wind: Option<Vec<f64>>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
     let plant = build_plant(py, plant)?;
     let x = state.as_slice()?;
     let u = u.as_slice()?;
+    let count = |name: &str, got: usize, expected: usize| {
+        errors::parameter(
+            py,
+            name,
+            &format!("{got} values"),
+            &format!("{expected} values"),
+        )
+    };
     if x.len() != plant.n_states() {
-        return Err(errors::to_py_value(py, "state", x.len(), plant.n_states()));
+        return Err(count("state", x.len(), plant.n_states()));
     }
     if u.len() != plant.n_actuators() {
-        return Err(errors::to_py_value(py, "u", u.len(), plant.n_actuators()));
+        return Err(count("u", u.len(), plant.n_actuators()));
     }
     let dist = Disturbance {
-        force: vector3(py, &force.unwrap_or_else(|| vec![0.0; 3]), "force")?,
-        torque: vector3(py, &torque.unwrap_or_else(|| vec![0.0; 3]), "torque")?,
+        force: vector3(py, force, "force")?,
+        torque: vector3(py, torque, "torque")?,
+        wind: vector3(py, wind, "wind")?,
     };
     let mut dx = vec![0.0; x.len()];
     let rates = plant.derivative(x, u, &dist, &mut dx);
@@ -245,12 +200,17 @@ fn plant_derivative<'py>(
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Load numpy's C API now: loaded lazily, a pending Ctrl-C could fail it mid-run.
+    PyArray1::<f64>::zeros(m.py(), 0, false).readonly();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add_function(wrap_pyfunction!(simulate, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(run::simulate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(run::run_statuses, m)?)?;
+    m.add_class::<run::Run>()?;
+    m.add_function(wrap_pyfunction!(validate_config, m)?)?;
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
-    m.add_function(wrap_pyfunction!(validate_plant, m)?)?;
-    m.add_function(wrap_pyfunction!(validate_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(schema, m)?)?;
+    m.add_function(wrap_pyfunction!(controller_violations, m)?)?;
     m.add_function(wrap_pyfunction!(hover_speed, m)?)?;
     m.add_function(wrap_pyfunction!(initial_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant_derivative, m)?)?;

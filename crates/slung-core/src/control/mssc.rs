@@ -1,91 +1,26 @@
 //! The sampled FT-MSSC: errors of the six channels, the chains, adaptive gains and allocation.
 
+use std::sync::Arc;
+
 use nalgebra::{Matrix3, Vector3, Vector6};
-use serde::{Deserialize, Serialize};
 
 use super::allocation::{Allocator, InputMatrix};
 use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
+use super::law::{ControlLaw, SampleInput, StageInput};
 use super::{AdaptiveForm, AdaptiveTarget, MassModel, MsscConfig};
-use crate::error::{length, Result, SlungError};
-use crate::math::{log_so3, rotation_from_euler};
-use crate::plant::{Plant, Rates, ACT, POS, RATE, VEL};
+use crate::error::{Result, SlungError};
+use crate::log::{Channel, FieldSpec, Log};
+use crate::math::log_so3;
+use crate::plant::{actuator_labels, Plant, Rates, ACT, POS, RATE, VEL};
+use crate::reference::Reference;
 use crate::rotors::{TiltTrig, WrenchJacobian};
-use crate::schedule::Schedule;
 
 /// x, y, z, roll, pitch, yaw.
 pub const CHANNELS: usize = 6;
+const CHANNEL_NAMES: [&str; CHANNELS] = ["x", "y", "z", "roll", "pitch", "yaw"];
 /// Adaptive states: one lambda per channel and level, then one switching gain per channel.
 const LAMBDAS: usize = 3 * CHANNELS;
 const ADAPTIVE_STATES: usize = LAMBDAS + CHANNELS;
-
-/// A waypoint schedule: position and attitude held from each time until the next.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Waypoints {
-    /// Switching times [s], strictly increasing; before the first, the first waypoint holds.
-    pub times: Vec<f64>,
-    /// Positions [m], one per time.
-    pub positions: Vec<[f64; 3]>,
-    /// ZYX Euler angles (roll, pitch, yaw) [rad], one per time; empty means level.
-    #[serde(default)]
-    pub attitudes: Vec<[f64; 3]>,
-}
-
-/// The reference in a form quick to evaluate.
-#[derive(Debug, Clone)]
-pub struct Reference {
-    times: Vec<f64>,
-    positions: Vec<Vector3<f64>>,
-    rotations: Vec<Matrix3<f64>>,
-}
-
-impl Reference {
-    pub fn new(w: &Waypoints) -> Result<Self> {
-        if w.times.is_empty() {
-            return Err(SlungError::invalid(
-                "reference.times",
-                "no waypoints",
-                "at least one waypoint",
-            ));
-        }
-        let rows: Vec<Vec<f64>> = w.positions.iter().map(|p| p.to_vec()).collect();
-        Schedule {
-            times: w.times.clone(),
-            values: rows,
-        }
-        .validate("reference", 3)?;
-        let attitudes = if w.attitudes.is_empty() {
-            vec![[0.0; 3]; w.times.len()]
-        } else {
-            length("reference.attitudes", w.attitudes.len(), w.times.len())?;
-            w.attitudes.clone()
-        };
-        for (i, a) in attitudes.iter().enumerate() {
-            if a.iter().any(|v| !v.is_finite()) {
-                return Err(SlungError::invalid(
-                    format!("reference.attitudes[{i}]"),
-                    format!("{a:?}"),
-                    "finite angles",
-                ));
-            }
-        }
-        Ok(Reference {
-            times: w.times.clone(),
-            positions: w.positions.iter().map(|p| Vector3::from(*p)).collect(),
-            rotations: attitudes
-                .iter()
-                .map(|a| rotation_from_euler(a[0], a[1], a[2]))
-                .collect(),
-        })
-    }
-
-    /// Position and attitude in force at time t.
-    #[inline]
-    pub fn at(&self, t: f64) -> (Vector3<f64>, Matrix3<f64>) {
-        let i = self.times.partition_point(|&ti| ti <= t).max(1) - 1;
-        (self.positions[i], self.rotations[i])
-    }
-}
 
 /// What one control sample produced.
 #[derive(Debug, Clone, Default)]
@@ -94,7 +29,6 @@ pub struct ControlSample {
     /// Feed-forward part f of z3' = f + B U (6 values).
     pub drift: Vector6<f64>,
     pub allocation: super::Allocation,
-    pub reference: Vector3<f64>,
 }
 
 /// One actuator's state bounds, rate limit and preferred state.
@@ -114,7 +48,7 @@ pub struct Mssc {
     rotation: ChainGains,
     /// The six chains' exponents, from `translation` (x, y, z) and `rotation`.
     powers: ChainPowers<CHANNELS>,
-    reference: Reference,
+    reference: Arc<dyn Reference>,
     allocator: Allocator,
     jacobian: WrenchJacobian,
     input: InputMatrix,
@@ -132,15 +66,30 @@ pub struct Mssc {
     /// Control period of the latest sample [s] (0 before the first): bounds the approach
     /// of the adaptive gains to their caps (see `state_derivative`).
     hold: f64,
+    channels: MsscChannels,
+}
+
+/// The log fields of the FT-MSSC.
+#[derive(Debug, Clone, Copy, Default)]
+struct MsscChannels {
+    sliding: Channel,
+    z2d: Channel,
+    z3d: Channel,
+    w: Channel,
+    u_requested: Channel,
+    allocation_scale: Channel,
+    adaptive_gain: Channel,
+    adaptive_switching_gain: Channel,
 }
 
 impl Mssc {
-    pub fn new(config: MsscConfig, waypoints: &Waypoints, plant: &Plant) -> Result<Self> {
+    /// The controller for `plant`, tracking `reference`.
+    pub fn new(config: MsscConfig, reference: Arc<dyn Reference>, plant: &Plant) -> Result<Self> {
         config.validate()?;
         if !plant.params.vehicle.tilt {
             return Err(SlungError::invalid(
-                "vehicle.tilt",
-                false,
+                "plant.vehicle.tilt",
+                "False",
                 "true: the six-channel FT-MSSC needs a fully actuated vehicle (tilting \
                  rotors); with fixed rotors B has rank 4 and the design is ill posed",
             ));
@@ -181,7 +130,7 @@ impl Mssc {
             translation,
             rotation,
             powers,
-            reference: Reference::new(waypoints)?,
+            reference,
             allocator: Allocator::new(weight),
             jacobian: vec![[0.0; 6]; n_act],
             input: vec![[0.0; 6]; n_act],
@@ -195,6 +144,7 @@ impl Mssc {
             total_mass: plant.total_mass(),
             cable_length: plant.params.payload.length,
             hold: 0.0,
+            channels: MsscChannels::default(),
             config,
         })
     }
@@ -269,7 +219,8 @@ impl Mssc {
         states: &[f64],
         with_w: bool,
     ) -> [ChainOutput; CHANNELS] {
-        let (p_ref, r_ref) = self.reference.at(t);
+        let reference = self.reference.sample(t);
+        let (p_ref, r_ref) = (reference.position, reference.attitude);
         let attitude_error = log_so3(&(r_ref.transpose() * rates.rotation));
         // Swing feedback (docs/spec.md §5): the vehicle moves toward the payload's horizontal offset.
         let offset = rates.cable * (self.config.swing_gain * self.cable_length);
@@ -455,13 +406,136 @@ impl Mssc {
         );
         self.last.chains = chains;
         self.last.drift = drift;
-        self.last.reference = self.reference.at(t).0;
         &self.last
     }
 
     /// The most recent control sample.
     pub fn last_sample(&self) -> &ControlSample {
         &self.last
+    }
+}
+
+impl ControlLaw for Mssc {
+    fn n_states(&self) -> usize {
+        Mssc::n_states(self)
+    }
+
+    fn state_name(&self, i: usize) -> String {
+        Mssc::state_name(self, i)
+    }
+
+    fn declare_log(&mut self, log: &mut Log) {
+        let n_act = self.actuators.len();
+        let per_level: Vec<String> = CHANNEL_NAMES
+            .iter()
+            .flat_map(|c| (1..=3).map(move |level| format!("{c}_{level}")))
+            .collect();
+        let per_channel = CHANNEL_NAMES;
+        let mixed = |translation: &str, rotation: &str| {
+            format!("{translation} (x, y, z), {rotation} (roll, pitch, yaw)")
+        };
+        self.channels = MsscChannels {
+            sliding: log.declare(
+                FieldSpec::new(
+                    "sliding",
+                    &[CHANNELS, 3],
+                    "units of the error to the power 1/Q_i",
+                    "sliding variables s_1..s_3 per channel",
+                )
+                .labels(per_level.clone()),
+            ),
+            z2d: log.declare(
+                FieldSpec::new("z2d", &[CHANNELS], mixed("m/s", "rad/s"), "velocity-level virtual control per channel")
+                    .labels(per_channel),
+            ),
+            z3d: log.declare(
+                FieldSpec::new(
+                    "z3d",
+                    &[CHANNELS],
+                    mixed("m/s^2", "rad/s^2"),
+                    "acceleration-level virtual control per channel",
+                )
+                .labels(per_channel),
+            ),
+            w: log.declare(
+                FieldSpec::new("w", &[CHANNELS], mixed("m/s^3", "rad/s^3"), "commanded rate of z3 per channel")
+                    .labels(per_channel),
+            ),
+            u_requested: log.declare(
+                FieldSpec::new(
+                    "u_requested",
+                    &[n_act],
+                    "rad/s (tilt rates), rad/s^2 (rotor accelerations)",
+                    "actuator rates the allocation asked for, before limits",
+                )
+                .labels(actuator_labels(n_act / 3)),
+            ),
+            allocation_scale: log.declare(
+                FieldSpec::new(
+                    "allocation_scale",
+                    &[3],
+                    "1",
+                    "fractions of the rotational and translational demand and the null-space pull applied",
+                )
+                .labels(["rotation", "translation", "null_space"]),
+            ),
+            adaptive_gain: log.declare(
+                FieldSpec::new("adaptive_gain", &[CHANNELS, 3], "1", "adaptive gains lambda per channel and level")
+                    .labels(per_level),
+            ),
+            adaptive_switching_gain: log.declare(
+                FieldSpec::new(
+                    "adaptive_switching_gain",
+                    &[CHANNELS],
+                    mixed("m/s^3", "rad/s^3"),
+                    "adaptive part of the switching gain D per channel",
+                )
+                .labels(per_channel),
+            ),
+        };
+    }
+
+    fn sample(&mut self, input: &SampleInput<'_>, u: &mut [f64], saturated: &mut [bool]) {
+        let s = self.sample_at(
+            input.t,
+            input.x,
+            input.rates,
+            input.states,
+            input.plant,
+            input.hold,
+            input.tilt_trig,
+        );
+        u.copy_from_slice(&s.allocation.u);
+        saturated.copy_from_slice(&s.allocation.saturated);
+    }
+
+    fn record(&self, log: &mut Log, states: &[f64]) {
+        let (c, s) = (&self.channels, &self.last);
+        log.put_iter(c.sliding, s.chains.iter().flat_map(|c| c.s));
+        log.put_iter(c.z2d, s.chains.iter().map(|c| c.z2d));
+        log.put_iter(c.z3d, s.chains.iter().map(|c| c.z3d));
+        log.put_iter(c.w, s.chains.iter().map(|c| c.w));
+        log.put(c.u_requested, &s.allocation.requested);
+        log.put(c.allocation_scale, &s.allocation.scale);
+        if states.is_empty() {
+            log.put(c.adaptive_gain, &[0.0; LAMBDAS]);
+            log.put(c.adaptive_switching_gain, &[0.0; CHANNELS]);
+        } else {
+            log.put(c.adaptive_gain, &states[..LAMBDAS]);
+            log.put(c.adaptive_switching_gain, &states[LAMBDAS..]);
+        }
+    }
+
+    fn state_derivative(&self, input: &StageInput<'_>, out: &mut [f64]) {
+        Mssc::state_derivative(self, input.t, input.x, input.rates, input.states, out)
+    }
+
+    fn state_derivative_at_sample(&self, input: &StageInput<'_>, out: &mut [f64]) {
+        self.adaptation_rates(&self.last.chains, input.states, out)
+    }
+
+    fn uses_tilt_trig(&self) -> bool {
+        true
     }
 }
 
