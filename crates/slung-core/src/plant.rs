@@ -131,8 +131,8 @@ impl WrenchMemo {
         if let (true, Some(w)) = (same, self.wrench) {
             return w;
         }
-        // Kept only when asked for: storing them costs an open-loop run with moving
-        // actuators 2 %.
+        // Kept only when asked for: only a control sample reads them again, and an
+        // open-loop run would pay for the stores at every renewal.
         let w = if self.trig.is_empty() {
             rotors.wrench(act)
         } else {

@@ -1,11 +1,12 @@
 //! Signed fractional powers `sig^a(z) = sign(z)·|z|^a` (docs/spec.md §1), the controllers' chains'
 //! one transcendental function, several lanes at a time.
 //!
-//! Why not libm's `pow`: a control sample needs 66 of them, and glibc's scalar `pow`
-//! (~21 ns each) was half of a closed-loop step. Here `|z|^a = 2^(a·log2|z|)` is computed
-//! with straight-line arithmetic (no tables, no branches on the fast path), so a level's
-//! lanes (the six channels) vectorise, and one logarithm serves every power of the same
-//! base (the chains raise each sliding variable to two powers).
+//! Why not libm's `pow`: a control sample needs 66 of them, and libm's scalar `pow`, one
+//! value at a time, would be the largest part of a closed-loop step (figures in
+//! docs/performance.md). Here `|z|^a = 2^(a·log2|z|)` is computed with straight-line
+//! arithmetic (no tables, no branches on the fast path), so a level's lanes (the six
+//! channels) vectorise, and one logarithm serves every power of the same base (the chains
+//! raise each sliding variable to two powers).
 //!
 //! Accuracy, against libm's `pow` (itself within 1 ulp of the exact result), on millions
 //! of random inputs: within 2 ulp for exponents 0.3 to 1.8 and bases 1e-12 to 100 (the

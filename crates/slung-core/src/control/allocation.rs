@@ -218,13 +218,12 @@ fn solve_gram(gram: &[[f64; 6]; 6], rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]>
 /// too few free actuators), judged by a pivot below 1e-10 of its diagonal entry:
 /// rank-deficient G otherwise passes with a round-off pivot and gives an arbitrary, huge
 /// solution. Not Cholesky's `L L^T`: its six square roots, each waiting on the one before,
-/// held up every control sample (LDL^T made the closed loop 4 % faster).
+/// would sit on the path from the state to U in every control sample.
 ///
 /// Every loop runs over the constant 0..6, with the triangle as a condition: the compiler
-/// then unrolls the whole solve and keeps the factors in registers (half the instructions
-/// of loops bounded by i and j, which it leaves rolled). Inlined into both calls of
-/// `solve_gram`, the solution stays in place instead of being copied out twice through
-/// memcpy (2 % of a closed-loop step).
+/// then unrolls the whole solve and keeps the factors in registers (it leaves loops bounded
+/// by i and j rolled). Inlined into both calls of `solve_gram`, the solution stays in
+/// place instead of being copied out twice through memcpy.
 #[inline(always)]
 fn solve_spd(g: &[[f64; 6]; 6], mut rhs: [[f64; 3]; 6]) -> Option<[[f64; 3]; 6]> {
     // `ld` holds L D below the diagonal, `l` holds L, `inv_d` the inverse pivots.
