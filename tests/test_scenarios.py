@@ -1,4 +1,4 @@
-"""Scenarios (docs/spec.md §6), disturbance generators, scenario files and the metrics.json shape."""
+"""Scenarios (docs/spec.md §6), disturbance generators, scenario files, the metrics.json shape."""
 
 from __future__ import annotations
 

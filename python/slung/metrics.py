@@ -1,4 +1,5 @@
-"""Performance metrics for simulated runs (docs/spec.md §7): step-response figures and swing statistics.
+"""Performance metrics for simulated runs (docs/spec.md §7): step-response figures and swing
+statistics.
 
 Pure numpy. Every function takes sampled signals (one sample per time in ``t``) and returns
 plain floats, so results serialise to JSON directly.

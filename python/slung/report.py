@@ -1352,8 +1352,8 @@ def render_report(
     L.append("## The paper's own controller settings\n")
     L.append(
         "Presets `paper` and `paper_adaptive`: Table 1 exactly (Q = 6/10, 15/19, 9/13, "
-        "gamma = 1.5, k = 2, 6, 50), without the specification's limits on the virtual controls or the "
-        "swing feedback, on Sim 1. gamma = 1.5 breaks the theorem's 0 < gamma < 1. "
+        "gamma = 1.5, k = 2, 6, 50), without the specification's limits on the virtual "
+        "controls or the swing feedback, on Sim 1. gamma = 1.5 breaks the theorem's 0 < gamma < 1. "
         "Figure: `paper_preset_states.png`.\n"
     )
     for _text, verdict, lines in claims(rep)[-1:]:
@@ -1365,8 +1365,8 @@ def render_report(
         L.append("## Variations of the adaptive law (reference runs)\n")
         L.append(
             "docs/spec.md §5: where the adaptation acts. `adaptive` is the paper's law on the "
-            "finite-time gains with the specification's `sqrt(1+λ²) − 1`; the others adapt the switching "
-            "gain D (learning the disturbance bound), both, or use the paper's "
+            "finite-time gains with the specification's `sqrt(1+λ²) − 1`; the others adapt the "
+            "switching gain D (learning the disturbance bound), both, or use the paper's "
             "`sqrt(1+λ²)` form. Same defaults otherwise; none tuned to a scenario.\n"
         )
         rows = []
