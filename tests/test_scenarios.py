@@ -11,9 +11,10 @@ import pytest
 
 import slung
 from slung import ParameterError, Settings
+from slung.batch import Job, run_many
 from slung.disturbances import DisturbanceSpec, constant, pulses, table
 from slung.metrics import STEP_INFO_KEYS
-from slung.report import Job, _json_clean, evaluate, reproduce, run_many
+from slung.report import _json_clean, evaluate, reproduce
 from slung.scenarios import (
     SCENARIO_NAMES,
     load_scenario,

@@ -1,16 +1,32 @@
 """Many runs at once: Monte-Carlo seeds, gain sweeps. The runs execute in Rust across
-threads with the GIL released; Python only describes them and collects the results."""
+threads with the GIL released; Python only describes them and collects the results.
+
+:func:`simulate_batch` takes the keyword arguments of :func:`slung.simulate`, one mapping
+per run. :func:`run_many` takes scenario runs (:class:`Job`: a scenario, a controller, a
+seed) and is the one place where ``slung run`` and ``slung reproduce`` execute runs.
+"""
 
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, TypeVar, overload
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 from . import _core
+from .errors import SlackCableWarning
 from .progress import ProgressBar
 from .result import Result
 from .sim import run_config
+
+if TYPE_CHECKING:
+    from .control import Controller
+    from .disturbances import Generated
+    from .params import Settings
+    from .scenarios import Scenario
+
+__all__ = ["Job", "run_many", "simulate_batch"]
 
 T = TypeVar("T")
 
@@ -56,8 +72,8 @@ def simulate_batch(
         chunk_size: runs per call into Rust (default: four per thread).
         reduce: applied to each :class:`Result` as its chunk returns, e.g. a function
             returning a few metrics: then only those are kept, not the logs (Monte-Carlo
-            studies in little memory; ``slung.report.run_many`` does this with the
-            reproduce metrics).
+            studies in little memory; :func:`run_many` does this with the reproduce
+            metrics).
 
     Returns:
         One :class:`Result` (or ``reduce(result)``) per run, identical to what
@@ -78,3 +94,98 @@ def simulate_batch(
                 results.append(result if reduce is None else reduce(result))
             bar.update(len(results), len(configs))
     return results
+
+
+# --------------------------------------------------------------------------- scenario runs
+
+
+@dataclass
+class Job:
+    """One run: ``scenario`` with ``controller`` (a preset name or a Controller), the
+    disturbance ``seed`` (None: the scenario's), optional ``settings`` and ``amplitude``
+    overrides; ``label`` names it in reports; ``keep`` keeps its Result for figures."""
+
+    scenario: Scenario
+    controller: str | Controller
+    seed: int | None = None
+    settings: Settings | None = None
+    amplitude: float | None = None
+    label: str = ""
+    keep: bool = False
+
+
+Prepared = tuple[Job, "Controller", "Generated"]
+"""A job with its controller and disturbance built (see :func:`prepare`)."""
+
+
+def _workers(workers: int | None, n_jobs: int) -> int:
+    if workers is None:
+        workers = os.cpu_count() or 1
+    return max(1, min(int(workers), n_jobs))
+
+
+def run_many(
+    jobs: Sequence[Job],
+    *,
+    reduce: Callable[[Job, Result, Generated], T] | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int], Any] | None = None,
+) -> list[T]:
+    """Run ``jobs`` and return ``reduce(job, result, generated)`` of each, in job order
+    (default: the ``(result, generated)`` pair). Runs go to :func:`simulate_batch` in
+    chunks of four runs per worker; the core runs each chunk across ``workers`` threads
+    (default: the CPU count) with the GIL released. Every run is deterministic, so the
+    output does not depend on ``workers``. Failed runs are returned (status
+    ``"diverged"``/``"slack_cable"``), not raised. Results are reduced in the calling
+    thread as each chunk returns, and ``progress(done, total)`` is called from it after
+    each chunk.
+
+    This is the single entry point for batches of scenario runs (``slung run``;
+    ``slung reproduce`` calls its two halves, :func:`prepare` and :func:`run_prepared`,
+    itself)."""
+
+    with warnings.catch_warnings():
+        # A slack cable is reported through Result.status; filtered once, for all workers.
+        warnings.simplefilter("ignore", SlackCableWarning)
+        return run_prepared(prepare(jobs), reduce, workers, progress)
+
+
+def prepare(jobs: Sequence[Job]) -> list[Prepared]:
+    """Controllers and disturbances, built in the calling thread (building may touch the
+    warning filters, which are process-wide); workers then only simulate."""
+    return [
+        (
+            job,
+            job.scenario.controller(job.controller),
+            job.scenario.generate_disturbance(job.seed, job.amplitude),
+        )
+        for job in jobs
+    ]
+
+
+def run_prepared(
+    prepared: Sequence[Prepared],
+    reduce: Callable[[Job, Result, Generated], T] | None,
+    workers: int | None,
+    progress: Callable[[int, int], Any] | None,
+) -> list[T]:
+    """The body of :func:`run_many` (no warning-filter changes: thread-safe, so a caller
+    may run it in a background thread with the slack-cable warning filtered once). The
+    runs go to the core's batch API in chunks (so that progress moves); results are
+    reduced here, in the calling thread, as each chunk returns."""
+    total = len(prepared)
+    out: list[Any] = []
+    n = _workers(workers, total)
+    chunk = 4 * n
+    if progress:
+        progress(0, total)
+    for start in range(0, total, chunk):
+        part = prepared[start : start + chunk]
+        runs = [
+            job.scenario.run_kwargs(ctrl, generated, job.settings) for job, ctrl, generated in part
+        ]
+        for (job, _, generated), result in zip(part, simulate_batch(runs, threads=n)):
+            out.append((result, generated) if reduce is None else reduce(job, result, generated))
+        if progress:
+            progress(len(out), total)
+    return out

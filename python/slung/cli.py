@@ -32,9 +32,10 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from .batch import Job, run_many
     from .disturbances import Generated
     from .plots import plot_inputs, plot_states
-    from .report import Job, _json_clean, evaluate, run_many
+    from .report import _json_clean, evaluate
     from .result import Result
 
     scenario = load_scenario(args.file)

@@ -1,7 +1,7 @@
 """Reproduce the paper: run the four scenarios with both controllers, measure, and write
 ``report.md``, ``metrics.json``, ``extras.json`` and figures (``slung reproduce``).
 
-:func:`run_many` (with its body ``_run_prepared``, which :func:`reproduce` calls directly)
+:func:`run_many` (with its body ``run_prepared``, which :func:`reproduce` calls directly)
 is the one place runs are executed: it hands them to :func:`slung.simulate_batch` in
 chunks, and the core runs each chunk across threads with the GIL released.
 :func:`evaluate` turns one run into the metrics record of ``metrics.json`` (shape documented
@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
 import time
 import warnings
@@ -20,12 +19,12 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, TextIO, TypeVar
+from typing import Any, TextIO
 
 import numpy as np
 
 from . import __version__
-from .batch import simulate_batch
+from .batch import Job, prepare, run_many, run_prepared
 from .control import Adaptive, Controller
 from .disturbances import Generated
 from .errors import SlackCableWarning
@@ -37,7 +36,6 @@ from .metrics import (
     total_variation,
     tracking_rms,
 )
-from .params import Settings
 from .progress import ProgressBar
 from .result import Result
 from .scenarios import SCENARIO_NAMES, Leg, Scenario, presets
@@ -53,7 +51,6 @@ __all__ = [
     "run_many",
 ]
 
-T = TypeVar("T")
 CONTROLLERS = ("robust", "adaptive")
 AXES = ("x", "y", "z")
 LOST_ERROR_M = 10.0
@@ -97,98 +94,6 @@ TABLE2_LABELS = {
     "Peak": "Peak",
     "PeakTime": "Peak Time [s]",
 }
-
-# --------------------------------------------------------------------------- running
-
-
-@dataclass
-class Job:
-    """One run: ``scenario`` with ``controller`` (a preset name or a Controller), the
-    disturbance ``seed`` (None: the scenario's), optional ``settings`` and ``amplitude``
-    overrides; ``label`` names it in reports; ``keep`` keeps its Result for figures."""
-
-    scenario: Scenario
-    controller: str | Controller
-    seed: int | None = None
-    settings: Settings | None = None
-    amplitude: float | None = None
-    label: str = ""
-    keep: bool = False
-
-
-def _workers(workers: int | None, n_jobs: int) -> int:
-    if workers is None:
-        workers = os.cpu_count() or 1
-    return max(1, min(int(workers), n_jobs))
-
-
-def run_many(
-    jobs: Sequence[Job],
-    *,
-    reduce: Callable[[Job, Result, Generated], T] | None = None,
-    workers: int | None = None,
-    progress: Callable[[int, int], Any] | None = None,
-) -> list[T]:
-    """Run ``jobs`` and return ``reduce(job, result, generated)`` of each, in job order
-    (default: the ``(result, generated)`` pair). Runs go to :func:`slung.simulate_batch`
-    in chunks of four runs per worker; the core runs each chunk across ``workers`` threads
-    (default: the CPU count) with the GIL released. Every run is deterministic, so the
-    output does not depend on ``workers``. Failed runs are returned (status
-    ``"diverged"``/``"slack_cable"``), not raised. Results are reduced in the calling
-    thread as each chunk returns, and ``progress(done, total)`` is called from it after
-    each chunk.
-
-    This is the single entry point for batches (``slung run``; :func:`reproduce` calls its
-    body, ``_run_prepared``, directly)."""
-
-    with warnings.catch_warnings():
-        # A slack cable is reported through Result.status; filtered once, for all workers.
-        warnings.simplefilter("ignore", SlackCableWarning)
-        return _run_prepared(_prepare(jobs), reduce, workers, progress)
-
-
-Prepared = tuple[Job, Controller, Generated]
-
-
-def _prepare(jobs: Sequence[Job]) -> list[Prepared]:
-    """Controllers and disturbances, built in the calling thread (building may touch the
-    warning filters, which are process-wide); workers then only simulate."""
-    return [
-        (
-            job,
-            job.scenario.controller(job.controller),
-            job.scenario.generate_disturbance(job.seed, job.amplitude),
-        )
-        for job in jobs
-    ]
-
-
-def _run_prepared(
-    prepared: Sequence[Prepared],
-    reduce: Callable[[Job, Result, Generated], T] | None,
-    workers: int | None,
-    progress: Callable[[int, int], Any] | None,
-) -> list[T]:
-    """The body of :func:`run_many` (no warning-filter changes: thread-safe). The runs go
-    to the core's batch API in chunks (so that progress moves); results are reduced here,
-    in the calling thread, as each chunk returns."""
-    total = len(prepared)
-    out: list[Any] = []
-    n = _workers(workers, total)
-    chunk = 4 * n
-    if progress:
-        progress(0, total)
-    for start in range(0, total, chunk):
-        part = prepared[start : start + chunk]
-        runs = [
-            job.scenario.run_kwargs(ctrl, generated, job.settings) for job, ctrl, generated in part
-        ]
-        for (job, _, generated), result in zip(part, simulate_batch(runs, threads=n)):
-            out.append((result, generated) if reduce is None else reduce(job, result, generated))
-        if progress:
-            progress(len(out), total)
-    return out
-
 
 # --------------------------------------------------------------------------- metrics of one run
 
@@ -582,13 +487,13 @@ def reproduce(
     t_fig = 0.0
     with bar, warnings.catch_warnings():
         warnings.simplefilter("ignore", SlackCableWarning)  # reported through the status
-        ref_prepared, rest_prepared = _prepare(ref_jobs), _prepare(rest_jobs)
-        ref_records = _run_prepared(ref_prepared, _evaluate_keep, workers, prog(0))
+        ref_prepared, rest_prepared = prepare(ref_jobs), prepare(rest_jobs)
+        ref_records = run_prepared(ref_prepared, _evaluate_keep, workers, prog(0))
         if out_dir is not None and figures:
             out_dir.mkdir(parents=True, exist_ok=True)
             with ThreadPoolExecutor(max_workers=1) as background:
                 pending = background.submit(
-                    _run_prepared, rest_prepared, _evaluate_keep, workers, prog(len(ref_jobs))
+                    run_prepared, rest_prepared, _evaluate_keep, workers, prog(len(ref_jobs))
                 )
                 t1 = time.perf_counter()
                 figure_files = write_figures(
@@ -597,9 +502,7 @@ def reproduce(
                 t_fig = time.perf_counter() - t1
                 rest_records = pending.result()
         else:
-            rest_records = _run_prepared(
-                rest_prepared, _evaluate_keep, workers, prog(len(ref_jobs))
-            )
+            rest_records = run_prepared(rest_prepared, _evaluate_keep, workers, prog(len(ref_jobs)))
     t_runs = time.perf_counter() - t0
     by_job = {id(j): r for j, r in zip([*ref_jobs, *rest_jobs], [*ref_records, *rest_records])}
     records = [by_job[id(j)] for j in jobs]
