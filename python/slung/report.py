@@ -36,6 +36,7 @@ from .metrics import (
     total_variation,
     tracking_rms,
 )
+from .paper import PAPER_SIM, PAPER_TABLE2, PAPER_TABLE3
 from .progress import ProgressBar
 from .result import Result
 from .scenarios import SCENARIO_NAMES, Leg, Scenario, presets
@@ -57,32 +58,6 @@ LOST_ERROR_M = 10.0
 """Position error [m] beyond which a run that has not tripped a divergence limit is called
 lost (it no longer tracks the reference)."""
 
-# --------------------------------------------------------------------------- the paper's numbers
-
-# Table 2, columns: Sim 1 robust, adaptive, Sim 2 robust, adaptive, ... Sim 4 adaptive.
-PAPER_TABLE2: dict[str, tuple[str, ...]] = {
-    "RiseTime": ("3.04e-5", "1.84e-5", "0.018", "3.8e-4", "0.0063", "0.056", "0.0033", "0.052"),
-    "TransientTime": ("8.23", "9.13", "10.5", "11.72", "8.43", "9.34", "8.31", "9.7"),
-    "SettlingTime": ("19.95", "20.00", "19.98", "20.00", "19.89", "19.95", "18.87", "19.86"),
-    "SettlingMin": ("-0.11", "-0.06", "-0.04", "-0.03", "-0.11", "-0.07", "-0.11", "-0.07"),
-    "SettlingMax": ("0.03", "0.03", "0.04", "0.02", "0.02", "0.01", "0.03", "0.02"),
-    "Overshoot": ("9.85e3", "1.46e3", "4.08e3", "7.13e2", "4.76e3", "3.38e3", "9.21e3", "3.97e3"),
-    "Undershoot": ("1.25e4", "0.7e3", "4.04e3", "1.02e2", "5.87e3", "3.35e3", "4.15e3", "3.72e3"),
-    "Peak": ("0.14", "0.079", "0.04", "0.04", "0.138", "0.07", "0.14", "0.076"),
-    "PeakTime": ("0.78", "0.84", "0.75", "0.81", "0.77", "0.83", "0.78", "0.83"),
-}
-# Table 3 [deg]: (max θx, max θy, mean θx, mean θy, RMS θx, RMS θy).
-PAPER_TABLE3: dict[tuple[str, str], tuple[float, ...]] = {
-    ("step", "robust"): (18.07, 11.22, 0.092, 2.2, 2.6, 2.9),
-    ("step", "adaptive"): (4.63, 3.32, 0.024, 1.2, 1.1, 1.81),
-    ("square", "robust"): (10.24, 11.17, 0.049, 3.5, 2.1, 4.8),
-    ("square", "adaptive"): (2.67, 3.09, 0.013, 1.3, 0.81, 1.61),
-    ("constant_disturbance", "robust"): (12.07, 52.74, 1.1, 6.35, 9.1, 7.17),
-    ("constant_disturbance", "adaptive"): (3.25, 15.74, 0.2, 2.04, 1.11, 2.23),
-    ("intermittent_disturbance", "robust"): (2.83, 12.07, 0.19, 6.25, 9.1, 7.05),
-    ("intermittent_disturbance", "adaptive"): (0.81, 3.41, 0.02, 0.91, 1.12, 5.92),
-}
-PAPER_SIM = {name: i + 1 for i, name in enumerate(SCENARIO_NAMES)}
 TABLE2_LABELS = {
     "RiseTime": "Rise Time [s]",
     "TransientTime": "Transient Time [s]",

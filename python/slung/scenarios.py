@@ -43,6 +43,7 @@ __all__ = [
     "SCENARIO_NAMES",
     "Leg",
     "MetricsSpec",
+    "PAPER",
     "Scenario",
     "load_scenario",
     "preset",
@@ -51,12 +52,9 @@ __all__ = [
     "scenario_from_dict",
 ]
 
-SCENARIO_NAMES: tuple[str, ...] = (
-    "step",
-    "square",
-    "constant_disturbance",
-    "intermittent_disturbance",
-)
+PAPER: tuple[str, ...] = ("step", "square", "constant_disturbance", "intermittent_disturbance")
+"""The paper's four simulations, in the paper's order (Sim 1..4)."""
+SCENARIO_NAMES: tuple[str, ...] = PAPER
 CONTROLLER_NAMES: tuple[str, ...] = ("robust", "adaptive", "default", "paper", "paper_adaptive")
 PAPER_EULER = (0.3, 0.4, 0.5)
 STEP_TARGET = (3.0, 2.0, 1.0)
