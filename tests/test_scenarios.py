@@ -13,8 +13,9 @@ import slung
 from slung import ParameterError, Settings
 from slung.batch import Job, run_many
 from slung.disturbances import DisturbanceSpec, constant, pulses, table
+from slung.evaluation import evaluate, json_clean
 from slung.metrics import STEP_INFO_KEYS
-from slung.report import _json_clean, evaluate, reproduce
+from slung.report import reproduce
 from slung.scenarios import (
     SCENARIO_NAMES,
     load_scenario,
@@ -85,8 +86,8 @@ def test_presets_run_to_completion(preset_runs, name, controller):
     target = np.array(job.scenario.legs[-1].target)
     assert np.linalg.norm(result.position[-1] - target) < 0.1
     rec = evaluate(job, result, generated)
-    assert rec["run"]["status"] == "ok"
-    assert rec["run"]["min_tension_n"] > 0
+    assert rec.run.status == "ok"
+    assert rec.run.min_tension_n > 0
 
 
 def test_paper_controller_preset_is_reported_as_failing():
@@ -96,16 +97,16 @@ def test_paper_controller_preset_is_reported_as_failing():
     job = Job(sc, "paper", label="paper")
     result, generated = sc.run("paper")
     rec = evaluate(job, result, generated)
-    ex = rec["extra"]
-    assert rec["run"]["status"] in ("ok", "diverged", "slack_cable")
+    ex = rec.extra
+    assert rec.run.status in ("ok", "diverged", "slack_cable")
     if result.status == "diverged":
-        assert ex["failure"]["time"] > 0
+        assert ex.failure["time"] > 0
     if result.status == "slack_cable":
-        assert ex["slack_time_s"] is not None
-    failed = result.status != "ok" or ex["lost_time_s"] is not None
+        assert ex.slack_time_s is not None
+    failed = result.status != "ok" or ex.lost_time_s is not None
     assert failed, "the paper preset was expected not to track the step"
-    if ex["lost_time_s"] is not None:
-        assert 0 < ex["lost_time_s"] < 20
+    if ex.lost_time_s is not None:
+        assert 0 < ex.lost_time_s < 20
 
 
 # --------------------------------------------------------------------------- disturbances
@@ -202,7 +203,8 @@ def test_same_seed_identical_numbers():
         np.testing.assert_array_equal(r1.arrays[name], par[0][0].arrays[name])
     assert g1.draws == g2.draws
     # NaN (undefined figures) become None, so that == compares like with like.
-    assert _json_clean(evaluate(jobs[0], r1, g1)) == _json_clean(evaluate(jobs[1], r2, g2))
+    first, second = evaluate(jobs[0], r1, g1), evaluate(jobs[1], r2, g2)
+    assert json_clean(first.to_dict()) == json_clean(second.to_dict())
     assert not np.array_equal(r1.position, r3.position)
 
 
@@ -210,14 +212,14 @@ def test_evaluate_square_legs():
     sc = preset("square")
     result, generated = sc.run("robust")
     rec = evaluate(Job(sc, "robust"), result, generated)
-    legs = rec["extra"]["legs"]
+    legs = rec.extra.legs
     assert len(legs) == 5
     # x moves in the leg 4-8 s: the run's x figures are that leg's, timed from its start.
-    assert rec["run"]["position"]["x"] == legs[1]["position"]["x"]
-    assert rec["run"]["position"]["y"] == legs[2]["position"]["y"]
-    assert rec["run"]["position"]["x"]["band_mode"] == "relative"
-    assert rec["run"]["position"]["z"]["band_mode"] == "absolute"  # z never moves
-    assert 0 < rec["run"]["position"]["x"]["RiseTime"] < 4
+    assert rec.run.position["x"] == legs[1].position["x"]
+    assert rec.run.position["y"] == legs[2].position["y"]
+    assert rec.run.position["x"]["band_mode"] == "relative"
+    assert rec.run.position["z"]["band_mode"] == "absolute"  # z never moves
+    assert 0 < rec.run.position["x"]["RiseTime"] < 4
 
 
 # --------------------------------------------------------------------------- scenario files

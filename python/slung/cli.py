@@ -34,8 +34,8 @@ def _reproduce(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     from .batch import Job, run_many
     from .disturbances import Generated
+    from .evaluation import evaluate, json_clean
     from .plots import plot_inputs, plot_states
-    from .report import _json_clean, evaluate
     from .result import Result
 
     scenario = load_scenario(args.file)
@@ -54,11 +54,10 @@ def _run(args: argparse.Namespace) -> int:
     for job, (result, generated) in zip(jobs, pairs):
         rec = evaluate(job, result, generated)
         records[job.label] = rec
-        e = rec["extra"]
         print(f"\n== {job.label} ==")
         print(result.summary())
-        arrival = e["settling_s"]
-        residual = rec["run"]["swing_deg"]["residual"]
+        arrival = rec.extra.settling_s
+        residual = rec.run.swing_deg.residual
         if math.isnan(arrival):
             print("arrival: never (not all axes inside their settling bands)")
         else:
@@ -85,12 +84,12 @@ def _run(args: argparse.Namespace) -> int:
             "slung_version": __version__,
             "scenario": scenario.to_dict(),
             "runs": {
-                k: {**r["run"], "extra": r["extra"], "draws": r["draws"]}
+                k: {**r.run.to_dict(), "extra": r.extra.to_dict(), "draws": r.draws}
                 for k, r in records.items()
             },
         }
         (out / f"{scenario.name}_metrics.json").write_text(
-            json.dumps(_json_clean(doc), indent=1) + "\n"
+            json.dumps(json_clean(doc), indent=1) + "\n"
         )
         print(f"wrote {out}/{scenario.name}_states.png, _inputs.png, _metrics.json")
     return 0
