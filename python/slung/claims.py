@@ -7,9 +7,10 @@ scenario by scenario), that the swing is suppressed to <= 1 deg within 2 s
 (:func:`paper_settings_claim`). :func:`judge` reads the figures out of a reproduction's
 ``metrics.json`` and ``extras.json`` documents and makes every claim.
 
-Two figures differing by less than :data:`DEAD_BAND_PCT` are "same"; a figure that is
-never reached (NaN) is worse than any number. Nothing here words the evidence:
-:mod:`slung.render` does.
+Two figures differing by less than :data:`DEAD_BAND_PCT` are "same". A time that is never
+reached (NaN) is later than any other; two runs that both never settle are not compared,
+and neither is a figure that is undefined (NaN) in one run. Nothing here words the
+evidence: :mod:`slung.render` does.
 """
 
 from __future__ import annotations
@@ -44,14 +45,15 @@ CONTROLLERS = ("robust", "adaptive")
 DEAD_BAND_PCT = 5.0
 """Relative differences [%] smaller than this (either way) count as no difference."""
 
-Outcome = Literal["better", "worse", "same"]
+Outcome = Literal["better", "worse", "same", "not compared"]
 """The adaptive law against the robust one on one figure."""
 Verdict = Literal[
     "holds",
     "does not hold",
     "holds in some scenarios only",
     "holds in some runs only",
-    "holds for one preset only",
+    "holds for some presets only",
+    "not testable here",
 ]
 
 # --------------------------------------------------------------------------- inputs
@@ -142,8 +144,8 @@ class Context:
 @dataclass(frozen=True)
 class Comparison:
     """The adaptive law against the robust one on one figure of one scenario;
-    ``change_pct`` is (adaptive - robust) / |robust| [%] (±inf when one run never reaches
-    a figure the other does)."""
+    ``change_pct`` is (adaptive - robust) / |robust| [%] (NaN when not compared, ±inf when
+    one run never reaches a time the other does)."""
 
     scenario: str
     robust: float
@@ -191,20 +193,28 @@ def compare(
     adaptive: float,
     *,
     lower_is_better: bool = True,
+    nan_is_never: bool = False,
     dead_band_pct: float = DEAD_BAND_PCT,
 ) -> tuple[Outcome, float]:
-    """The adaptive figure against the robust one: (outcome, relative change [%]). A
-    change smaller than ``dead_band_pct`` either way is "same"; a NaN (never settles) is
-    worse than any number."""
-    if math.isnan(robust) and math.isnan(adaptive):
-        return "same", math.nan
-    if math.isnan(adaptive):  # adaptive never settles
-        return "worse", math.inf
-    if math.isnan(robust):
-        return "better", -math.inf
-    if robust == 0 and adaptive == 0:
+    """The adaptive figure against the robust one: (outcome, relative change [%]).
+
+    A change smaller than ``dead_band_pct`` either way is "same"; equal values are "same"
+    (0 %). With ``nan_is_never`` a NaN is a time never reached: later than any finite time
+    (so the run that gets there is better), and two NaNs are "not compared". Without it a
+    NaN is an undefined figure, and any NaN is "not compared"."""
+    r_nan, a_nan = math.isnan(robust), math.isnan(adaptive)
+    if r_nan or a_nan:
+        if not nan_is_never or (r_nan and a_nan):
+            return "not compared", math.nan
+        adaptive_later = a_nan  # the one that never gets there is later
+        better = not adaptive_later if lower_is_better else adaptive_later
+        return ("better" if better else "worse"), (math.inf if a_nan else -math.inf)
+    if adaptive == robust:
         return "same", 0.0
-    change = 100.0 * (adaptive - robust) / abs(robust) if robust else math.inf
+    if robust == 0:
+        change = math.copysign(math.inf, adaptive)
+    else:
+        change = 100.0 * (adaptive - robust) / abs(robust)
     if abs(change) < dead_band_pct:
         return "same", change
     better = change < 0 if lower_is_better else change > 0
@@ -212,9 +222,12 @@ def compare(
 
 
 def _verdict(outcomes: Sequence[Outcome]) -> Verdict:
-    if all(o == "better" for o in outcomes):
+    compared = [o for o in outcomes if o != "not compared"]
+    if not compared:
+        return "not testable here"
+    if all(o == "better" for o in compared):
         return "holds"
-    if not any(o == "better" for o in outcomes):
+    if not any(o == "better" for o in compared):
         return "does not hold"
     return "holds in some scenarios only"
 
@@ -261,7 +274,7 @@ def comparison_claims(figures: Sequence[ScenarioFigures], context: Context) -> l
         comparisons = []
         for f in figures:
             r, a = getattr(f.robust, figure), getattr(f.adaptive, figure)
-            outcome, change = compare(r, a)
+            outcome, change = compare(r, a, nan_is_never=figure == "arrival_s")
             comparisons.append(Comparison(f.scenario, r, a, outcome, change, f.seeds))
         verdict = _verdict([c.outcome for c in comparisons])
         out.append(Claim(key, text, measured, verdict, figure, comparisons=tuple(comparisons)))
@@ -310,7 +323,7 @@ def paper_settings_claim(runs: Sequence[PresetRun]) -> Claim:
     verdict: Verdict = (
         "does not hold"
         if bad == len(runs)
-        else ("holds" if bad == 0 else "holds for one preset only")
+        else ("holds" if bad == 0 else "holds for some presets only")
     )
     k = ", ".join(f"{v:g}" for v in paper.TABLE1_K)
     return Claim(

@@ -73,7 +73,7 @@ def _pm(mean: Any, std: Any, fmt: Callable[[Any], str] = _f) -> str:
 
 def _pct(v: float) -> str:
     if math.isinf(v):
-        return "∞"
+        return "+∞" if v > 0 else "−∞"
     return "—" if math.isnan(v) else f"{v:+.0f} %"
 
 
@@ -195,6 +195,10 @@ def _comparison_line(claim: Claim, c: Comparison) -> str:
     fmt = _t if claim.figure == "arrival_s" else _f
     basis = f"mean of {c.seeds} seeds" if c.seeds else "reference run"
     head = f"{c.scenario} ({basis}): robust {fmt(c.robust)}, adaptive {fmt(c.adaptive)}"
+    if c.outcome == "not compared":
+        if claim.figure == "arrival_s":
+            return f"{head}: both never arrive, so no comparison"
+        return f"{head}: undefined in a run, so no comparison"
     word = "no different" if c.outcome == "same" else c.outcome
     return f"{head} ({_pct(c.change_pct)}): adaptive {word}"
 
