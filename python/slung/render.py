@@ -513,11 +513,12 @@ def _amplitude_note(rep: Reproduction) -> list[str]:
     plant = sc.plant
     bound = max(sc.disturbance.scale) * sc.amplitude
     weight = (plant.vehicle.mass + plant.payload.mass) * plant.gravity
+    paper_peak = max(PAPER_TABLE3[(name, "robust")][:2])  # the paper's Sim 3 peak swing
     amp = f"{rep.plan.amplitude:g}"
     return [
         f"At the paper's amplitude the constant force is at most M·{bound:g} m/s² = "
         f"{plant.vehicle.mass * bound:g} N, next to a weight of ~{weight:.0f} N: it changes "
-        f"almost nothing (the paper reports a 52 deg swing here). The ×{amp} row "
+        f"almost nothing (the paper reports a {paper_peak:g} deg swing here). The ×{amp} row "
         f"applies {amp} times the paper's D (reference run seed {sc.seed} plus the same "
         "seeds).\n"
     ]
