@@ -113,14 +113,6 @@ def _duration(rep: Reproduction) -> str:
     return f"{lengths[0]:g}-{lengths[-1]:g} s"
 
 
-def _context(rep: Reproduction) -> Context:
-    return rep.plan.context
-
-
-def _reference_seed(rep: Reproduction) -> int | None:
-    return rep.plan.reference_seed
-
-
 def _columns(rep: Reproduction) -> list[tuple[str, str]]:
     return [(n, c) for n in _names(rep) for c in CONTROLLERS]
 
@@ -146,7 +138,7 @@ def _intro(rep: Reproduction) -> list[str]:
         "# slung reproduction of the paper's Tables 2-3 and Figures 2-9\n",
         f"slung {m['slung_version']}: {len(rep.plan.jobs)} closed-loop runs of "
         f"{_duration(rep)} in {rep.elapsed:.1f} s wall time. Random scenarios: reference "
-        f"run seed {_reference_seed(rep)} plus {seeds} seeds (1..{seeds}). How each table "
+        f"run seed {rep.plan.reference_seed} plus {seeds} seeds (1..{seeds}). How each table "
         "maps to the paper, and every interpretation, is in `docs/reproduce.md`. "
         "Machine-readable: `metrics.json` (shape documented there) and `extras.json` "
         "(everything else, including every random draw).\n",
@@ -282,7 +274,7 @@ def _claims(rep: Reproduction) -> list[str]:
     out = ["## Which of the paper's claims hold here\n"]
     for claim in rep.claims:
         out.append(f"- **{claim.verdict.upper()}**: {statement(claim)}")
-        out += [f"  - {line}" for line in evidence(claim, _context(rep))]
+        out += [f"  - {line}" for line in evidence(claim, rep.plan.context)]
     out.append("")
     return out + _paper_table2_note()
 
@@ -316,7 +308,7 @@ def _legs_note(rep: Reproduction) -> str:
 def _table2(rep: Reproduction) -> list[str]:
     cols = _columns(rep)
     head = ["Parameter", ""] + [f"Sim {PAPER_SIM[n]} {c}" for n, c in cols]
-    ctx = _context(rep)
+    ctx = rep.plan.context
     runs = rep.metrics["scenarios"]
     rows = []
     for key in STEP_INFO_KEYS:
@@ -333,7 +325,7 @@ def _table2(rep: Reproduction) -> list[str]:
         f"definitions, {ctx.settling_pct:g} % band; `x / y / z`), and, in Table 2b, the "
         f"swing angles with an absolute ±{ctx.swing_band_deg:g} deg band. "
         + _legs_note(rep)
-        + f"{_sims(rep, True)}: the seed-{_reference_seed(rep)} run (multi-seed below). "
+        + f"{_sims(rep, True)}: the seed-{rep.plan.reference_seed} run (multi-seed below). "
         "'—' = undefined, 'never' = the level is never reached / the signal never settles "
         "in the record.\n",
         _table(head, rows) + "\n",
@@ -343,7 +335,7 @@ def _table2(rep: Reproduction) -> list[str]:
 def _table2b(rep: Reproduction) -> list[str]:
     cols = _columns(rep)
     head = ["Parameter", ""] + [f"Sim {PAPER_SIM[n]} {c}" for n, c in cols]
-    band = f"±{_context(rep).swing_band_deg:g} deg"
+    band = f"±{rep.plan.context.swing_band_deg:g} deg"
     scen = rep.extras["scenarios"]
     rows = []
     for key in ("TransientTime", "SettlingTime", "SettlingMin", "SettlingMax", "Peak", "PeakTime"):
@@ -421,7 +413,7 @@ def _table3(rep: Reproduction) -> list[str]:
         "residual swing (max |θ| after the vehicle has arrived at its last target; — if it "
         "never arrives). The paper's 'mean' is far below its RMS "
         f"({step[2]:g} vs {step[4]:g} deg), which suggests a signed mean; we give the "
-        f"signed mean too. {_sims(rep, True)}: the seed-{_reference_seed(rep)} run. Cells: "
+        f"signed mean too. {_sims(rep, True)}: the seed-{rep.plan.reference_seed} run. Cells: "
         "`paper / ours`.\n",
         _table(header, rows) + "\n",
     ]
@@ -525,7 +517,7 @@ def _amplitude_note(rep: Reproduction) -> list[str]:
 
 
 def _draws(rep: Reproduction) -> list[str]:
-    out = [f"## Random draws of the seed-{_reference_seed(rep)} runs\n"]
+    out = [f"## Random draws of the seed-{rep.plan.reference_seed} runs\n"]
     for name, sc in rep.plan.scenarios.items():
         if not sc.random:
             continue
@@ -572,7 +564,7 @@ def _paper_preset(rep: Reproduction) -> list[str]:
     ]
     for claim in rep.claims:
         if claim.key == "paper_settings":
-            out += [f"- {line}" for line in evidence(claim, _context(rep))]
+            out += [f"- {line}" for line in evidence(claim, rep.plan.context)]
             out.append(f"\nVerdict: {claim.verdict}.\n")
     return out
 
