@@ -7,7 +7,7 @@ import json
 import pytest
 
 from slung.cli import main
-from slung.scenarios import SCENARIO_NAMES, scenario_file
+from slung.scenarios import PAPER, scenario_file, shipped
 
 
 def test_reproduce_writes_report_metrics_and_figures(tmp_path, capsys):
@@ -15,7 +15,7 @@ def test_reproduce_writes_report_metrics_and_figures(tmp_path, capsys):
     assert main(["reproduce", "--out", str(out), "--seeds", "2"]) == 0
     summary = capsys.readouterr().out
     assert "reproduce: done in" in summary and "report.md" in summary
-    for name in SCENARIO_NAMES:
+    for name in PAPER:
         assert name in summary
 
     report = (out / "report.md").read_text()
@@ -36,7 +36,7 @@ def test_reproduce_writes_report_metrics_and_figures(tmp_path, capsys):
     assert set(extras["draws"]["intermittent_disturbance"]) == {"0", "1", "2"}
 
     pngs = sorted(p.name for p in out.glob("*.png"))
-    expected = [f"{n}_{kind}.png" for n in SCENARIO_NAMES for kind in ("inputs", "states")]
+    expected = [f"{n}_{kind}.png" for n in PAPER for kind in ("inputs", "states")]
     assert set(expected) <= set(pngs) and "paper_preset_states.png" in pngs
     for p in out.glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 20_000
@@ -85,7 +85,7 @@ def test_demo(capsys):
 def test_scenarios_lists_shipped_files(capsys):
     assert main(["scenarios"]) == 0
     text = capsys.readouterr().out
-    for name in SCENARIO_NAMES:
+    for name in shipped():
         assert f"{name}.toml" in text
 
 

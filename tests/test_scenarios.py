@@ -17,11 +17,13 @@ from slung.evaluation import evaluate, json_clean
 from slung.metrics import STEP_INFO_KEYS
 from slung.report import reproduce
 from slung.scenarios import (
-    SCENARIO_NAMES,
+    PAPER,
+    MetricsSpec,
     load_scenario,
     preset,
     scenario_file,
     scenario_from_dict,
+    shipped,
 )
 
 M = 5.0  # vehicle mass [kg]
@@ -66,17 +68,35 @@ def test_presets_match_spec():
         preset("nope")
 
 
+@pytest.mark.parametrize("name", PAPER)
+def test_presets_share_the_paper_setup(name):
+    """Common to the four (docs/spec.md §6): the specification's plant, the paper's initial
+    state, 20 s at 1 ms with control at 1 kHz logged every step, the default bands, both
+    controllers without overrides, the paper's amplitude."""
+    sc = preset(name)
+    assert sc.name == name
+    assert sc.description.startswith(f"Paper Simulation {PAPER.index(name) + 1}:")
+    assert sc.plant == slung.Plant()
+    assert sc.initial == slung.Initial(euler=(0.3, 0.4, 0.5))
+    assert sc.settings == Settings(duration=20.0)
+    assert (sc.settings.dt, sc.settings.control_period, sc.settings.log_every) == (0.001, 0.001, 1)
+    assert sc.metrics == MetricsSpec()
+    assert sc.controllers == ("robust", "adaptive")
+    assert sc.controller_overrides == {} and sc.adaptive_overrides == {}
+    assert sc.amplitude == 1.0
+    assert sc.seed == (0 if sc.random else None)
+    assert sc.reference.attitudes == ((0.0, 0.0, 0.0),) * len(sc.reference.times)
+
+
 @pytest.fixture(scope="module")
 def preset_runs():
     """Every preset with both controllers, full 20 s (8 runs)."""
-    jobs = [
-        Job(preset(n), c, label=f"{n}/{c}") for n in SCENARIO_NAMES for c in ("robust", "adaptive")
-    ]
+    jobs = [Job(preset(n), c, label=f"{n}/{c}") for n in PAPER for c in ("robust", "adaptive")]
     pairs = run_many(jobs)
     return {j.label: (j, r, g) for j, (r, g) in zip(jobs, pairs)}
 
 
-@pytest.mark.parametrize("name", SCENARIO_NAMES)
+@pytest.mark.parametrize("name", PAPER)
 @pytest.mark.parametrize("controller", ["robust", "adaptive"])
 def test_presets_run_to_completion(preset_runs, name, controller):
     job, result, generated = preset_runs[f"{name}/{controller}"]
@@ -225,11 +245,21 @@ def test_evaluate_square_legs():
 # --------------------------------------------------------------------------- scenario files
 
 
-@pytest.mark.parametrize("name", SCENARIO_NAMES)
-def test_shipped_files_equal_presets(name):
-    path = scenario_file(name)
-    assert path.is_file(), f"{path} is not shipped"
-    assert load_scenario(path) == preset(name)
+def test_shipped_scenarios_are_the_folder():
+    """Every file in slung/scenario_files/ is a shipped scenario named after it, the
+    paper's four first; preset() reads the file."""
+    folder = Path(slung.scenarios.__file__).with_name("scenario_files")
+    assert slung.scenarios.scenario_dir() == folder
+    names = shipped()
+    assert names[:4] == PAPER
+    assert set(names) == {p.stem for p in folder.glob("*.toml")}
+    for name in names:
+        path = scenario_file(name)
+        assert path == folder / f"{name}.toml" and path.is_file()
+        assert load_scenario(path) == preset(name)
+        assert preset(name).name == name
+    with pytest.raises(ParameterError, match="step, square"):
+        scenario_file("nope")
 
 
 def _write(tmp_path: Path, text: str, name: str = "bad.toml") -> Path:
@@ -409,7 +439,7 @@ def validate_metrics(doc) -> list[str]:
         problems.append("slung_version is not a string")
     if not isinstance(doc["settings"], dict):
         problems.append("settings is not an object")
-    if set(doc["scenarios"]) != set(SCENARIO_NAMES):
+    if set(doc["scenarios"]) != set(PAPER):
         problems.append(f"scenarios: {sorted(doc['scenarios'])}")
     for name, runs in doc["scenarios"].items():
         random = name in ("constant_disturbance", "intermittent_disturbance")

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import SlungError
-from .scenarios import SCENARIO_NAMES, load_scenario, scenario_file
+from .scenarios import load_scenario, scenario_file, shipped
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -112,7 +112,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _scenarios(args: argparse.Namespace) -> int:
-    for name in SCENARIO_NAMES:
+    for name in shipped():
         print(f"{name:<26} {scenario_file(name)}")
     return 0
 

@@ -1,11 +1,13 @@
-"""The paper's four simulations (docs/spec.md §6) as named presets, and scenario files.
+"""Scenarios (docs/spec.md §6): the shipped scenario files, the paper's four among them.
 
-``preset("step")``, ``"square"``, ``"constant_disturbance"`` and
-``"intermittent_disturbance"`` are :class:`Scenario` objects; the same four ship as TOML
-files in ``slung/scenarios/`` (:func:`scenario_file` gives the path) that a user can copy,
-edit and run with ``slung run FILE.toml`` or :func:`load_scenario`. A scenario file's
-errors (unknown key, wrong type, value out of range) raise :class:`slung.ParameterError`
-naming the file, the key and the allowed values.
+The shipped scenarios are the TOML files in ``slung/scenario_files/`` (:func:`scenario_dir`),
+one per name (:func:`shipped`); ``preset(name)`` reads one into a :class:`Scenario` with
+:func:`load_scenario`, and :func:`scenario_file` gives its path. The paper's four are
+:data:`PAPER`: ``"step"``, ``"square"``, ``"constant_disturbance"`` and
+``"intermittent_disturbance"``. A user copies a file, edits it and runs it with
+``slung run FILE.toml`` (or a shipped one with ``slung run NAME``). A scenario file's errors
+(unknown key, wrong type, value out of range) raise :class:`slung.ParameterError` naming the
+file, the key and the allowed values.
 
 Common to all four (paper §3): start at rest at the origin with attitude (0.3, 0.4, 0.5)
 rad, payload hanging at rest, actuators at trim, level attitude reference, 20 s.
@@ -40,24 +42,24 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
 
 __all__ = [
     "CONTROLLER_NAMES",
-    "SCENARIO_NAMES",
+    "PAPER",
     "Leg",
     "MetricsSpec",
-    "PAPER",
     "Scenario",
     "load_scenario",
     "preset",
     "presets",
+    "scenario_dir",
     "scenario_file",
     "scenario_from_dict",
+    "shipped",
 ]
 
 PAPER: tuple[str, ...] = ("step", "square", "constant_disturbance", "intermittent_disturbance")
-"""The paper's four simulations, in the paper's order (Sim 1..4)."""
-SCENARIO_NAMES: tuple[str, ...] = PAPER
+"""The paper's four simulations, in the paper's order (Sim 1..4): the shipped scenarios
+that ``slung reproduce`` runs and renders against the paper's tables."""
 CONTROLLER_NAMES: tuple[str, ...] = ("robust", "adaptive", "default", "paper", "paper_adaptive")
 PAPER_EULER = (0.3, 0.4, 0.5)
-STEP_TARGET = (3.0, 2.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -267,80 +269,37 @@ class Scenario:
 # --------------------------------------------------------------------------- presets
 
 
-def _step() -> Scenario:
-    return Scenario(
-        name="step",
-        description="Paper Simulation 1: a step from the origin to (3, 2, 1) m at t = 0.",
-        reference=Waypoints([0.0], [STEP_TARGET], [(0.0, 0.0, 0.0)]),
-        seed=None,
-    )
+def scenario_dir() -> Path:
+    """The folder of the shipped scenario files (``slung/scenario_files/``): every
+    ``NAME.toml`` in it is the preset ``NAME``."""
+    return Path(__file__).with_name("scenario_files")
 
 
-def _square() -> Scenario:
-    times = [0.0, 4.0, 8.0, 12.0, 16.0]
-    points = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (1.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 0.0)]
-    return Scenario(
-        name="square",
-        description=(
-            "Paper Simulation 2: a unit square anticlockwise, a waypoint every 4 s "
-            "(the paper's fourth point (1,0,0) is a typo for (0,1,0))."
-        ),
-        reference=Waypoints(times, points, [(0.0, 0.0, 0.0)] * len(times)),
-        seed=None,
-    )
-
-
-def _constant() -> Scenario:
-    return replace(
-        _step(),
-        name="constant_disturbance",
-        description=(
-            "Paper Simulation 3: the step plus a constant force M*D, "
-            "D = (0.1 u1, 0.05 u2, 0.025 u3) m/s^2, u ~ U(0,1) drawn once from the seed."
-        ),
-        disturbance=DisturbanceSpec(kind="constant"),
-        seed=0,
-    )
-
-
-def _intermittent() -> Scenario:
-    return replace(
-        _step(),
-        name="intermittent_disturbance",
-        description=(
-            "Paper Simulation 4: the step plus force pulses M*D: Poisson arrivals 0.5/s, "
-            "durations U(0.05, 0.3) s, per-axis D = 5 (2u - 1) m/s^2; overlaps add."
-        ),
-        disturbance=DisturbanceSpec(kind="pulses"),
-        seed=0,
-    )
-
-
-_PRESETS: dict[str, Callable[[], Scenario]] = {
-    "step": _step,
-    "square": _square,
-    "constant_disturbance": _constant,
-    "intermittent_disturbance": _intermittent,
-}
-
-
-def preset(name: str) -> Scenario:
-    """A named scenario: one of :data:`SCENARIO_NAMES` (a fresh object each call)."""
-    if name not in _PRESETS:
-        raise _param_error("scenario", name, ", ".join(SCENARIO_NAMES), f"scenario {name!r}")
-    return _PRESETS[name]()
-
-
-def presets() -> dict[str, Scenario]:
-    """All four presets, by name, in the paper's order."""
-    return {name: preset(name) for name in SCENARIO_NAMES}
+def shipped() -> tuple[str, ...]:
+    """The names of the shipped scenarios: every ``*.toml`` file in :func:`scenario_dir`,
+    the paper's four first (in :data:`PAPER`'s order), then the others by name."""
+    names = {p.stem for p in scenario_dir().glob("*.toml") if p.is_file()}
+    return (*(n for n in PAPER if n in names), *sorted(names - set(PAPER)))
 
 
 def scenario_file(name: str) -> Path:
-    """The path of the TOML file shipped for preset ``name``."""
-    if name not in _PRESETS:
-        raise _param_error("scenario", name, ", ".join(SCENARIO_NAMES), f"scenario {name!r}")
-    return Path(__file__).with_name("scenarios") / f"{name}.toml"
+    """The path of the shipped scenario file ``name`` (one of :func:`shipped`)."""
+    names = shipped()
+    if name not in names:
+        raise _param_error("scenario", name, ", ".join(names), f"scenario {name!r}")
+    return scenario_dir() / f"{name}.toml"
+
+
+def preset(name: str) -> Scenario:
+    """The shipped scenario ``name`` (one of :func:`shipped`; the paper's are
+    :data:`PAPER`), read from its file with :func:`load_scenario` (a fresh object each
+    call)."""
+    return load_scenario(scenario_file(name))
+
+
+def presets() -> dict[str, Scenario]:
+    """Every shipped scenario, by name, in the order of :func:`shipped`."""
+    return {name: preset(name) for name in shipped()}
 
 
 # --------------------------------------------------------------------------- scenario files
@@ -747,7 +706,7 @@ def load_scenario(path: str | Path) -> Scenario:
     constant, pulses or table, and that kind's keys), ``[metrics]``, ``[plant]``
     (``gravity``; ``[plant.vehicle]``, ``[plant.payload]``, ``[plant.limits]``) and
     ``[controller]`` (overrides of the presets; ``[controller.adaptive]``). See the shipped
-    files (``slung/scenarios/*.toml``) for every key with its unit.
+    files (``slung/scenario_files/*.toml``) for every key with its unit.
     """
     path = Path(path)
     source = str(path)
