@@ -2,15 +2,44 @@
 
 from __future__ import annotations
 
+import io
 import json
+import shutil
 
 import pytest
 
+import slung.scenarios
 from slung.cli import main
+from slung.render import render_report
+from slung.report import reproduce
 from slung.scenarios import PAPER, scenario_file, shipped
 
+FIFTH = """
+name = "hop"
+description = "A fifth scenario: a 1 m hop up."
+[reference]
+times = [0.0]
+positions = [[0.0, 0.0, 1.0]]
+[settings]
+duration = 1.0
+"""
 
-def test_reproduce_writes_report_metrics_and_figures(tmp_path, capsys):
+
+@pytest.fixture
+def five(tmp_path, monkeypatch):
+    """The shipped folder with a fifth scenario file, hop.toml, dropped into it (a copy of
+    the shipped files in a temporary folder that scenario_dir() points at)."""
+    folder = tmp_path / "scenario_files"
+    folder.mkdir()
+    for name in shipped():
+        shutil.copy(scenario_file(name), folder)
+    (folder / "hop.toml").write_text(FIFTH)
+    monkeypatch.setattr(slung.scenarios, "scenario_dir", lambda: folder)
+    return folder
+
+
+def test_reproduce_writes_report_metrics_and_figures(tmp_path, capsys, five):
+    """The paper's four, also with a fifth file in the scenario folder (not run)."""
     out = tmp_path / "rep"
     assert main(["reproduce", "--out", str(out), "--seeds", "2"]) == 0
     summary = capsys.readouterr().out
@@ -31,6 +60,8 @@ def test_reproduce_writes_report_metrics_and_figures(tmp_path, capsys):
 
     metrics = json.loads((out / "metrics.json").read_text())
     assert set(metrics) == {"slung_version", "settings", "scenarios"}
+    assert list(metrics["scenarios"]) == list(PAPER)  # not the fifth file's
+    assert "hop" not in summary and "hop" not in report
     assert metrics["scenarios"]["intermittent_disturbance"]["adaptive"]["seeds"]["n"] == 2
     extras = json.loads((out / "extras.json").read_text())
     assert set(extras["draws"]["intermittent_disturbance"]) == {"0", "1", "2"}
@@ -94,3 +125,42 @@ def test_usage_errors():
         main([])
     with pytest.raises(SystemExit):
         main(["reproduce", "--seeds", "0"])
+
+
+def test_a_fifth_file_is_shipped_listed_and_run_by_name(five, capsys):
+    assert shipped() == (*PAPER, "hop")
+    assert main(["scenarios"]) == 0
+    listing = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in listing] == [*PAPER, "hop"]
+    assert listing[-1].split()[1] == str(five / "hop.toml")
+
+    assert main(["run", "hop", "--controller", "robust"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("hop: A fifth scenario") and "== robust ==" in text
+    assert "status ok" in text
+    # a path still works, and a shipped name is not needed for it
+    assert main(["run", str(five / "hop.toml"), "--controller", "robust"]) == 0
+    assert capsys.readouterr().out.startswith("hop: A fifth scenario")
+
+
+def test_run_unknown_name_lists_the_shipped_ones(five, capsys):
+    assert main(["run", "hopp"]) == 2
+    err = capsys.readouterr().err
+    assert "'hopp'" in err and "step" in err and "hop" in err
+    assert main(["run", "nowhere/hop.toml"]) == 2
+    assert "nowhere/hop.toml" in capsys.readouterr().err
+
+
+def test_a_fifth_file_does_not_break_reproduce(five):
+    rep = reproduce(
+        None,
+        seeds=1,
+        variants=False,
+        figures=False,
+        duration=0.5,
+        progress=False,
+        stream=io.StringIO(),
+    )
+    assert list(rep.metrics["scenarios"]) == list(PAPER)
+    assert list(rep.plan.scenarios) == list(PAPER)
+    assert "hop" not in render_report(rep)

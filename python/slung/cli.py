@@ -1,4 +1,5 @@
-"""The ``slung`` command: ``slung reproduce``, ``slung run FILE.toml``, ``slung demo``."""
+"""The ``slung`` command: ``slung reproduce``, ``slung run NAME|FILE.toml``, ``slung demo``,
+``slung scenarios``."""
 
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
-from .errors import SlungError
-from .scenarios import load_scenario, scenario_file, shipped
+from .errors import ParameterError, SlungError
+from .scenarios import Scenario, load_scenario, preset, scenario_file, shipped
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -31,6 +32,24 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scenario(name_or_path: str) -> Scenario:
+    """A scenario file's path, or the name of a shipped scenario."""
+    if Path(name_or_path).is_file():
+        return load_scenario(name_or_path)
+    names = shipped()
+    if name_or_path in names:
+        return preset(name_or_path)
+    looks_like_path = name_or_path.endswith(".toml") or any(c in name_or_path for c in "/\\")
+    if looks_like_path:
+        return load_scenario(name_or_path)  # raises: cannot read, naming the file
+    err = ParameterError(
+        f"{name_or_path!r} is neither a scenario file nor a shipped scenario: expected a "
+        f"path to a TOML file or one of {', '.join(names)}"
+    )
+    err.parameter, err.value, err.expected = "scenario", name_or_path, ", ".join(names)
+    raise err
+
+
 def _run(args: argparse.Namespace) -> int:
     from .batch import Job, run_many
     from .disturbances import Generated
@@ -38,7 +57,7 @@ def _run(args: argparse.Namespace) -> int:
     from .plots import plot_inputs, plot_states
     from .result import Result
 
-    scenario = load_scenario(args.file)
+    scenario = _scenario(args.scenario)
     names = tuple(args.controller) if args.controller else scenario.controllers
     for name in names:
         scenario.controller(name)  # fail early on an unknown name
@@ -98,7 +117,6 @@ def _run(args: argparse.Namespace) -> int:
 def _demo(args: argparse.Namespace) -> int:
     from .control import Controller
     from .params import Settings
-    from .scenarios import preset
 
     scenario = preset("step")
     print(f"demo: {scenario.description} Robust controller, {args.duration:g} s.")
@@ -159,11 +177,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "run",
-        help="run one scenario file (TOML)",
-        description="Run the scenario in FILE (see `slung scenarios` for the shipped ones "
-        "to copy) with the controllers it names (default: robust and adaptive).",
+        help="run one scenario: a shipped one by name, or a TOML file",
+        description="Run a shipped scenario (NAME; `slung scenarios` lists them with their "
+        "files, to copy and edit) or the scenario in FILE.toml, with the controllers it "
+        "names (default: robust and adaptive).",
     )
-    p.add_argument("file", metavar="FILE.toml")
+    p.add_argument(
+        "scenario",
+        metavar="NAME|FILE.toml",
+        help="a shipped scenario's name (`slung scenarios`) or a scenario file's path",
+    )
     p.add_argument(
         "--controller",
         action="append",
@@ -179,7 +202,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=5.0, help="simulated time [s] (default 5)")
     p.set_defaults(func=_demo)
 
-    p = sub.add_parser("scenarios", help="list the shipped scenario files")
+    p = sub.add_parser(
+        "scenarios",
+        help="list the shipped scenarios and their files",
+        description="List the shipped scenarios (every TOML file in slung/scenario_files/), "
+        "each with its file: run one with `slung run NAME`, or copy its file, edit it and "
+        "run `slung run FILE.toml`.",
+    )
     p.set_defaults(func=_scenarios)
     return parser
 
