@@ -11,15 +11,19 @@ import pytest
 
 import slung
 from slung import ParameterError, Settings
+from slung.batch import Job, run_many
 from slung.disturbances import DisturbanceSpec, constant, pulses, table
+from slung.evaluation import evaluate, json_clean
 from slung.metrics import STEP_INFO_KEYS
-from slung.report import Job, _json_clean, evaluate, reproduce, run_many
+from slung.report import reproduce
 from slung.scenarios import (
-    SCENARIO_NAMES,
+    PAPER,
+    MetricsSpec,
     load_scenario,
     preset,
     scenario_file,
     scenario_from_dict,
+    shipped,
 )
 
 M = 5.0  # vehicle mass [kg]
@@ -64,17 +68,35 @@ def test_presets_match_spec():
         preset("nope")
 
 
+@pytest.mark.parametrize("name", PAPER)
+def test_presets_share_the_paper_setup(name):
+    """Common to the four (docs/spec.md §6): the specification's plant, the paper's initial
+    state, 20 s at 1 ms with control at 1 kHz logged every step, the default bands, both
+    controllers without overrides, the paper's amplitude."""
+    sc = preset(name)
+    assert sc.name == name
+    assert sc.description.startswith(f"Paper Simulation {PAPER.index(name) + 1}:")
+    assert sc.plant == slung.Plant()
+    assert sc.initial == slung.Initial(euler=(0.3, 0.4, 0.5))
+    assert sc.settings == Settings(duration=20.0)
+    assert (sc.settings.dt, sc.settings.control_period, sc.settings.log_every) == (0.001, 0.001, 1)
+    assert sc.metrics == MetricsSpec()
+    assert sc.controllers == ("robust", "adaptive")
+    assert sc.controller_overrides == {} and sc.adaptive_overrides == {}
+    assert sc.amplitude == 1.0
+    assert sc.seed == (0 if sc.random else None)
+    assert sc.reference.attitudes == ((0.0, 0.0, 0.0),) * len(sc.reference.times)
+
+
 @pytest.fixture(scope="module")
 def preset_runs():
     """Every preset with both controllers, full 20 s (8 runs)."""
-    jobs = [
-        Job(preset(n), c, label=f"{n}/{c}") for n in SCENARIO_NAMES for c in ("robust", "adaptive")
-    ]
+    jobs = [Job(preset(n), c, label=f"{n}/{c}") for n in PAPER for c in ("robust", "adaptive")]
     pairs = run_many(jobs)
     return {j.label: (j, r, g) for j, (r, g) in zip(jobs, pairs)}
 
 
-@pytest.mark.parametrize("name", SCENARIO_NAMES)
+@pytest.mark.parametrize("name", PAPER)
 @pytest.mark.parametrize("controller", ["robust", "adaptive"])
 def test_presets_run_to_completion(preset_runs, name, controller):
     job, result, generated = preset_runs[f"{name}/{controller}"]
@@ -84,8 +106,8 @@ def test_presets_run_to_completion(preset_runs, name, controller):
     target = np.array(job.scenario.legs[-1].target)
     assert np.linalg.norm(result.position[-1] - target) < 0.1
     rec = evaluate(job, result, generated)
-    assert rec["run"]["status"] == "ok"
-    assert rec["run"]["min_tension_n"] > 0
+    assert rec.run.status == "ok"
+    assert rec.run.min_tension_n > 0
 
 
 def test_paper_controller_preset_is_reported_as_failing():
@@ -95,16 +117,16 @@ def test_paper_controller_preset_is_reported_as_failing():
     job = Job(sc, "paper", label="paper")
     result, generated = sc.run("paper")
     rec = evaluate(job, result, generated)
-    ex = rec["extra"]
-    assert rec["run"]["status"] in ("ok", "diverged", "slack_cable")
+    ex = rec.extra
+    assert rec.run.status in ("ok", "diverged", "slack_cable")
     if result.status == "diverged":
-        assert ex["failure"]["time"] > 0
+        assert ex.failure["time"] > 0
     if result.status == "slack_cable":
-        assert ex["slack_time_s"] is not None
-    failed = result.status != "ok" or ex["lost_time_s"] is not None
+        assert ex.slack_time_s is not None
+    failed = result.status != "ok" or ex.lost_time_s is not None
     assert failed, "the paper preset was expected not to track the step"
-    if ex["lost_time_s"] is not None:
-        assert 0 < ex["lost_time_s"] < 20
+    if ex.lost_time_s is not None:
+        assert 0 < ex.lost_time_s < 20
 
 
 # --------------------------------------------------------------------------- disturbances
@@ -201,7 +223,8 @@ def test_same_seed_identical_numbers():
         np.testing.assert_array_equal(r1.arrays[name], par[0][0].arrays[name])
     assert g1.draws == g2.draws
     # NaN (undefined figures) become None, so that == compares like with like.
-    assert _json_clean(evaluate(jobs[0], r1, g1)) == _json_clean(evaluate(jobs[1], r2, g2))
+    first, second = evaluate(jobs[0], r1, g1), evaluate(jobs[1], r2, g2)
+    assert json_clean(first.to_dict()) == json_clean(second.to_dict())
     assert not np.array_equal(r1.position, r3.position)
 
 
@@ -209,24 +232,34 @@ def test_evaluate_square_legs():
     sc = preset("square")
     result, generated = sc.run("robust")
     rec = evaluate(Job(sc, "robust"), result, generated)
-    legs = rec["extra"]["legs"]
+    legs = rec.extra.legs
     assert len(legs) == 5
     # x moves in the leg 4-8 s: the run's x figures are that leg's, timed from its start.
-    assert rec["run"]["position"]["x"] == legs[1]["position"]["x"]
-    assert rec["run"]["position"]["y"] == legs[2]["position"]["y"]
-    assert rec["run"]["position"]["x"]["band_mode"] == "relative"
-    assert rec["run"]["position"]["z"]["band_mode"] == "absolute"  # z never moves
-    assert 0 < rec["run"]["position"]["x"]["RiseTime"] < 4
+    assert rec.run.position["x"] == legs[1].position["x"]
+    assert rec.run.position["y"] == legs[2].position["y"]
+    assert rec.run.position["x"]["band_mode"] == "relative"
+    assert rec.run.position["z"]["band_mode"] == "absolute"  # z never moves
+    assert 0 < rec.run.position["x"]["RiseTime"] < 4
 
 
 # --------------------------------------------------------------------------- scenario files
 
 
-@pytest.mark.parametrize("name", SCENARIO_NAMES)
-def test_shipped_files_equal_presets(name):
-    path = scenario_file(name)
-    assert path.is_file(), f"{path} is not shipped"
-    assert load_scenario(path) == preset(name)
+def test_shipped_scenarios_are_the_folder():
+    """Every file in slung/scenario_files/ is a shipped scenario named after it, the
+    paper's four first; preset() reads the file."""
+    folder = Path(slung.scenarios.__file__).with_name("scenario_files")
+    assert slung.scenarios.scenario_dir() == folder
+    names = shipped()
+    assert names[:4] == PAPER
+    assert set(names) == {p.stem for p in folder.glob("*.toml")}
+    for name in names:
+        path = scenario_file(name)
+        assert path == folder / f"{name}.toml" and path.is_file()
+        assert load_scenario(path) == preset(name)
+        assert preset(name).name == name
+    with pytest.raises(ParameterError, match="step, square"):
+        scenario_file("nope")
 
 
 def _write(tmp_path: Path, text: str, name: str = "bad.toml") -> Path:
@@ -406,7 +439,7 @@ def validate_metrics(doc) -> list[str]:
         problems.append("slung_version is not a string")
     if not isinstance(doc["settings"], dict):
         problems.append("settings is not an object")
-    if set(doc["scenarios"]) != set(SCENARIO_NAMES):
+    if set(doc["scenarios"]) != set(PAPER):
         problems.append(f"scenarios: {sorted(doc['scenarios'])}")
     for name, runs in doc["scenarios"].items():
         random = name in ("constant_disturbance", "intermittent_disturbance")
