@@ -1,0 +1,58 @@
+"""``slung reproduce``: the paper's four simulations with both controllers, and the report."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+NAME = "reproduce"
+
+
+def main(args: argparse.Namespace) -> int:
+    from ..report import reproduce
+
+    if args.seeds < 1:
+        raise SystemExit("slung reproduce: --seeds must be >= 1")
+    reproduce(
+        args.out,
+        seeds=args.seeds,
+        amplitude=args.amplitude,
+        workers=args.workers,
+        variants=not args.no_variants,
+        progress=not args.quiet,
+    )
+    return 0
+
+
+def add_parser(sub: Any) -> None:
+    p = sub.add_parser(
+        NAME,
+        help="run the paper's four simulations with both controllers; write a report",
+        description="Run the four scenarios x {robust, adaptive} (random ones: the seed-0 "
+        "reference run plus N seeds) and write DIR/report.md, metrics.json, extras.json "
+        "and figures.",
+    )
+    p.add_argument(
+        "--out", default="reproduce", metavar="DIR", help="output directory (default: ./reproduce)"
+    )
+    p.add_argument(
+        "--seeds",
+        type=int,
+        default=20,
+        metavar="N",
+        help="seeds per random scenario besides seed 0 (default: 20)",
+    )
+    p.add_argument(
+        "--amplitude",
+        type=float,
+        default=10.0,
+        help="scale of the extra constant-disturbance run (default: 10)",
+    )
+    p.add_argument(
+        "--workers", type=int, default=None, help="parallel runs (default: the CPU count)"
+    )
+    p.add_argument(
+        "--no-variants", action="store_true", help="skip the variations of the adaptive law"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=main)
