@@ -17,25 +17,38 @@ pub struct Schedule {
 
 impl Config for Schedule {
     fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<()> {
-        v.vector(
-            &Field::new(
-                "times",
-                Range::ANY,
-                "s",
-                "switching times, strictly increasing",
-            ),
+        visit_table(
+            v,
             &mut self.times,
-            Len::Any,
-        )?;
-        v.rows(
-            &Field::plain("values", "one row per time, held until the next time"),
             &mut self.values,
+            "held until the next time",
         )
     }
 
     fn check(&self, path: &Path) -> Result<()> {
         check_rows(path, &self.times, &self.values)
     }
+}
+
+/// The fields of a table of rows over time (`between`: what the signal does between
+/// two times).
+fn visit_table<V: Visitor>(
+    v: &mut V,
+    times: &mut Vec<f64>,
+    values: &mut Vec<Vec<f64>>,
+    between: &'static str,
+) -> Result<()> {
+    v.vector(
+        &Field::new(
+            "times",
+            Range::ANY,
+            "s",
+            "times of the rows, strictly increasing",
+        ),
+        times,
+        Len::Any,
+    )?;
+    v.rows(&Field::plain("values", between), values)
 }
 
 /// Times strictly increasing, one row per time.
@@ -112,19 +125,11 @@ pub struct LinearSchedule {
 
 impl Config for LinearSchedule {
     fn visit<V: Visitor>(&mut self, v: &mut V) -> Result<()> {
-        v.vector(
-            &Field::new(
-                "times",
-                Range::ANY,
-                "s",
-                "sample times, strictly increasing",
-            ),
+        visit_table(
+            v,
             &mut self.times,
-            Len::Any,
-        )?;
-        v.rows(
-            &Field::plain("values", "one row per time, linear in between"),
             &mut self.values,
+            "linear between the times",
         )
     }
 
