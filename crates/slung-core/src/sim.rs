@@ -380,8 +380,8 @@ impl Simulation {
     /// (its last sample logged, or a failure). Resuming continues exactly where it
     /// stopped: N steps then M steps equal N + M steps.
     pub fn advance(&mut self, max_steps: usize) -> bool {
-        if self.finished {
-            return true;
+        if self.finished || max_steps == 0 {
+            return self.finished;
         }
         let Simulation {
             plant,
