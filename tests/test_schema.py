@@ -95,6 +95,10 @@ EDGES: list[tuple[type, str, str, Any]] = [
     *[(slung.Settings, "settings", "stop_on_slack", v) for v in (False, "false", None)],
     *[(slung.Settings, "settings", "swing_limit", v) for v in (0.0, 1.0, 1.5707963267948966)],
     *[
+        (slung.Settings, "settings", "channels", v)
+        for v in (None, [], ["position", "swing"], "position", [1.0], ["swing", 2], 3)
+    ],
+    *[
         (slung.Initial, "initial", "position", v)
         for v in ([0.0, 0.0, 0.0], [0.0, 0.0], [0.0, math.nan, 0.0], "abc")
     ],

@@ -154,6 +154,10 @@ class Settings:
         max_body_rate: |body rate| beyond which the run has diverged [rad/s].
         swing_limit: largest |theta_y| before the swing singularity [rad].
         max_log_bytes: largest log a run may keep in memory [bytes] (default 2 GiB).
+        channels: names of the log fields to record (``time`` always is), e.g.
+            ``("position", "swing")``; None records every field. A field left out costs
+            no memory; an unknown name is refused when the run is built, with the
+            names the run logs.
     """
 
     dt: float = default("settings.dt")
@@ -165,6 +169,7 @@ class Settings:
     max_body_rate: float = default("settings.max_body_rate")
     swing_limit: float = default("settings.swing_limit")
     max_log_bytes: int = default("settings.max_log_bytes")
+    channels: tuple[str, ...] | None = default("settings.channels")
 
     def __post_init__(self) -> None:
         check_fields(self, "settings", _own_fields(self))

@@ -12,7 +12,8 @@ into the core per object.
 or, for a field of one kind of a tagged block, by path and kind
 (``controller.gamma@mssc``, ``reference.times@waypoints``): ``kind`` (``number``, ``numbers``,
 ``vector``, ``optional_vector``, ``rows``, ``triples``, ``integer``, ``flag``,
-``choice``, ``table``, ``optional_table``, ``tagged``, ``optional_tagged``), ``min``,
+``choice``, ``optional_names``, ``table``, ``optional_table``, ``tagged``,
+``optional_tagged``), ``min``,
 ``max``, ``min_open``, ``max_open`` (numbers), ``count``, ``integer_bounds``,
 ``choices``, ``unit``, ``doc``, ``default``, ``expected`` (the words of the error
 message) and ``when`` (for the fields of one kind of a tagged block).
@@ -219,6 +220,16 @@ def check(key: str, value: Any, path: str | None = None) -> Any:
         if not isinstance(value, str) or value not in f["choices"]:
             raise error(path, value, f["expected"])
         return value
+    if kind == "optional_names":
+        if value is None:
+            return None
+        items = _items(value)
+        if items is None or isinstance(value, str):
+            raise error(path, value, f["expected"])
+        for i, item in enumerate(items):
+            if not isinstance(item, str):
+                raise error(f"{path}[{i}]", item, "a name (a string)")
+        return tuple(items)
     raise TypeError(f"{path} is a {kind}: check its fields one by one")
 
 
@@ -288,6 +299,8 @@ def json_schema() -> dict[str, Any]:
                 out.update(minItems=f["count"], maxItems=f["count"])
             if kind == "optional_vector":
                 out["type"] = ["array", "null"]
+        elif kind == "optional_names":
+            out.update(type=["array", "null"], items={"type": "string"})
         elif kind in ("rows", "triples"):
             row: dict[str, Any] = {"type": "array", "items": number}
             if kind == "triples":

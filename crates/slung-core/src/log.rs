@@ -4,6 +4,11 @@
 //! component labels) and gets a [`Channel`] back; samples are written through the
 //! channel, so a value can only land in its own field. A row is complete when every
 //! field has received its values ([`Log::end_row`] checks this in debug builds).
+//!
+//! A log may record only some of the fields declared ([`Log::selecting`]): a field left
+//! out gets a channel that records nothing, so it costs no memory and writing to it is
+//! one test of the channel (recorders skip computing a value nobody records with
+//! [`Channel::is_recorded`]).
 
 use crate::error::{Result, SlungError};
 
@@ -67,11 +72,20 @@ impl FieldSpec {
     }
 }
 
-/// The handle of one declared field.
+/// The handle of one declared field; the default channel records nothing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Channel {
-    index: usize,
+    /// The field's place among the recorded ones (None: not recorded).
+    index: Option<usize>,
     width: usize,
+}
+
+impl Channel {
+    /// Whether the log records this field (a value nobody records need not be computed).
+    #[inline]
+    pub fn is_recorded(&self) -> bool {
+        self.index.is_some()
+    }
 }
 
 /// The recorded fields, one row per logged sample.
@@ -80,6 +94,10 @@ pub struct Log {
     specs: Vec<FieldSpec>,
     data: Vec<Vec<f64>>,
     rows: usize,
+    /// The names of the fields to record (None: every field declared).
+    selection: Option<Vec<String>>,
+    /// Every field declared, recorded or not, in declaration order.
+    declared: Vec<&'static str>,
 }
 
 /// One field and its recorded values (`rows x width`, row-major).
@@ -96,45 +114,90 @@ impl FieldView<'_> {
 }
 
 impl Log {
-    /// Declares a field; the channel writes into it. Names are unique.
+    /// A log that records only the fields named in `selection` (every field when None);
+    /// [`Log::check_selection`] refuses names that no field declared.
+    pub fn selecting(selection: Option<Vec<String>>) -> Self {
+        Log {
+            selection,
+            ..Log::default()
+        }
+    }
+
+    /// Declares a field; the channel writes into it (or records nothing when the log's
+    /// selection leaves the field out). Names are unique.
     pub fn declare(&mut self, spec: FieldSpec) -> Channel {
         assert!(
-            self.specs.iter().all(|s| s.name != spec.name),
+            !self.declared.contains(&spec.name),
             "log field {} declared twice",
             spec.name
         );
+        self.declared.push(spec.name);
+        let width = spec.width();
+        let recorded = self
+            .selection
+            .as_ref()
+            .is_none_or(|names| names.iter().any(|n| n == spec.name));
+        if !recorded {
+            return Channel { index: None, width };
+        }
         let channel = Channel {
-            index: self.specs.len(),
-            width: spec.width(),
+            index: Some(self.specs.len()),
+            width,
         };
         self.specs.push(spec);
         self.data.push(Vec::new());
         channel
     }
 
-    /// Appends one sample of a field.
-    #[inline]
-    pub fn put(&mut self, channel: Channel, values: &[f64]) {
-        assert_eq!(
-            values.len(),
-            channel.width,
-            "{}",
-            self.specs[channel.index].name
-        );
-        self.data[channel.index].extend_from_slice(values);
+    /// Refuses a selection naming a field that was not declared: the error names the
+    /// field `path` (`settings.channels[2]`) and lists the declared ones.
+    pub fn check_selection(&self, path: &crate::config::Path) -> Result<()> {
+        let names = self.selection.as_deref().unwrap_or_default();
+        match names
+            .iter()
+            .position(|n| !self.declared.contains(&n.as_str()))
+        {
+            None => Ok(()),
+            Some(i) => Err(path.index(i).error(
+                format!("'{}'", names[i]),
+                format!(
+                    "the name of a field this run logs: {}",
+                    self.declared.join(", ")
+                ),
+            )),
+        }
     }
 
-    /// Appends one sample of a field from an iterator of its values.
+    /// Every field declared, recorded or not, in declaration order.
+    pub fn declared(&self) -> &[&'static str] {
+        &self.declared
+    }
+
+    /// Appends one sample of a field (nothing if the field is not recorded).
+    #[inline]
+    pub fn put(&mut self, channel: Channel, values: &[f64]) {
+        let Some(index) = channel.index else {
+            return;
+        };
+        assert_eq!(values.len(), channel.width, "{}", self.specs[index].name);
+        self.data[index].extend_from_slice(values);
+    }
+
+    /// Appends one sample of a field from an iterator of its values (not consumed if
+    /// the field is not recorded).
     #[inline]
     pub fn put_iter(&mut self, channel: Channel, values: impl IntoIterator<Item = f64>) {
-        let data = &mut self.data[channel.index];
+        let Some(index) = channel.index else {
+            return;
+        };
+        let data = &mut self.data[index];
         let before = data.len();
         data.extend(values);
         debug_assert_eq!(
             data.len() - before,
             channel.width,
             "{}",
-            self.specs[channel.index].name
+            self.specs[index].name
         );
     }
 
@@ -160,12 +223,12 @@ impl Log {
         self.rows == 0
     }
 
-    /// The declared fields, in declaration order.
+    /// The recorded fields, in declaration order.
     pub fn specs(&self) -> &[FieldSpec] {
         &self.specs
     }
 
-    /// Values per row over all fields.
+    /// Values per row over the recorded fields.
     pub fn row_width(&self) -> usize {
         self.specs.iter().map(FieldSpec::width).sum()
     }
@@ -224,6 +287,8 @@ impl Log {
             specs: self.specs.clone(),
             data,
             rows: std::mem::replace(&mut self.rows, 0),
+            selection: self.selection.clone(),
+            declared: self.declared.clone(),
         }
     }
 
@@ -266,6 +331,41 @@ mod tests {
         let mut all = first;
         all.append(log);
         assert_eq!(all.field("a").unwrap().data, &[10.0, 11.0, 12.0, 13.0]);
+    }
+
+    #[test]
+    fn a_field_left_out_of_the_selection_records_nothing() {
+        let mut log = Log::selecting(Some(vec!["b".to_string()]));
+        let a = log.declare(FieldSpec::new("a", &[], "s", "scalar"));
+        let b = log.declare(FieldSpec::new("b", &[2], "m", "pair"));
+        assert!(!a.is_recorded() && b.is_recorded());
+        log.put(a, &[1.0]);
+        log.put_iter(
+            a,
+            std::iter::from_fn(|| panic!("a left-out field's values are read")),
+        );
+        log.put(b, &[2.0, 3.0]);
+        log.end_row();
+        assert_eq!(log.specs().len(), 1);
+        assert!(log.field("a").is_none());
+        assert_eq!(log.field("b").unwrap().data, &[2.0, 3.0]);
+        assert_eq!(log.row_width(), 2);
+        assert_eq!(log.declared(), ["a", "b"]);
+        log.check_selection(&crate::config::Path::root().key("channels"))
+            .unwrap();
+    }
+
+    #[test]
+    fn a_selection_naming_an_undeclared_field_is_refused_with_the_known_ones() {
+        let mut log = Log::selecting(Some(vec!["a".into(), "c".into()]));
+        log.declare(FieldSpec::new("a", &[], "s", "scalar"));
+        log.declare(FieldSpec::new("b", &[], "s", "scalar"));
+        let err = log
+            .check_selection(&crate::config::Path::root().key("channels"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("channels[1]") && err.contains("'c'"), "{err}");
+        assert!(err.contains("a, b"), "{err}");
     }
 
     #[test]

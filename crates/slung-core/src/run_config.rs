@@ -36,6 +36,8 @@ pub struct SimSettings {
     pub swing_limit: f64,
     /// Largest log a run may keep in memory [bytes].
     pub max_log_bytes: usize,
+    /// The log fields to record (`time` always is); None: every field the run logs.
+    pub channels: Option<Vec<String>>,
 }
 
 /// At most this many integration steps in one run.
@@ -53,6 +55,7 @@ impl Default for SimSettings {
             max_body_rate: 100.0,
             swing_limit: 89f64.to_radians(),
             max_log_bytes: 2 << 30,
+            channels: None,
         }
     }
 }
@@ -130,6 +133,13 @@ impl Config for SimSettings {
             &mut self.max_log_bytes,
             1,
             usize::MAX,
+        )?;
+        v.optional_names(
+            &Field::plain(
+                "channels",
+                "names of the log fields to record (time always is); None: every field",
+            ),
+            &mut self.channels,
         )
     }
 

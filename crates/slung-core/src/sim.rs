@@ -212,7 +212,11 @@ impl Simulation {
         let mut x = initial.to_state(&plant, &Path::root().key("initial"))?;
         let n_plant = x.len();
         x.extend(std::iter::repeat_n(0.0, law.n_states()));
-        let mut log = Log::default();
+        let selection = settings.channels.clone().map(|mut names| {
+            names.push("time".to_string());
+            names
+        });
+        let mut log = Log::selecting(selection);
         let channels = PlantChannels::declare(
             &mut log,
             plant.n_rotors(),
@@ -220,6 +224,7 @@ impl Simulation {
             !wind.is_empty(),
         );
         law.declare_log(&mut log);
+        log.check_selection(&Path::root().key("settings").key("channels"))?;
         let n_act = plant.n_actuators();
         let schedule_bytes = 8 * [
             &disturbance.force.values,
@@ -633,11 +638,15 @@ fn record(
     log.put(c.time, &[s.t]);
     log.put(c.position, &x[POS..POS + 3]);
     log.put(c.velocity, &x[VEL..VEL + 3]);
-    log.put(c.euler, &euler_from_rotation(&s.rates.rotation));
+    if c.euler.is_recorded() {
+        log.put(c.euler, &euler_from_rotation(&s.rates.rotation));
+    }
     log.put(c.body_rate, &x[RATE..RATE + 3]);
     log.put(c.swing, &x[SWING..SWING + 2]);
     log.put(c.swing_rate, &x[SWING_RATE..SWING_RATE + 2]);
-    log.put(c.payload_position, plant.payload_position(x).as_slice());
+    if c.payload_position.is_recorded() {
+        log.put(c.payload_position, plant.payload_position(x).as_slice());
+    }
     log.put(c.tension, &[s.rates.tension]);
     log.put(c.actuators, &x[ACT..n_plant]);
     log.put(c.u, s.u);
@@ -646,7 +655,9 @@ fn record(
         s.saturated.iter().map(|&v| if v { 1.0 } else { 0.0 }),
     );
     if let (Some(channel), Some(reference)) = (c.reference, reference) {
-        log.put(channel, reference.sample(s.t).position.as_slice());
+        if channel.is_recorded() {
+            log.put(channel, reference.sample(s.t).position.as_slice());
+        }
     }
     if let Some(channel) = c.wind {
         log.put(channel, s.wind.as_slice());

@@ -239,6 +239,9 @@ pub trait Visitor {
     fn integer(&mut self, f: &Field, value: &mut usize, min: usize, max: usize) -> Result<()>;
     fn flag(&mut self, f: &Field, value: &mut bool) -> Result<()>;
     fn choice<E: Choice>(&mut self, f: &Field, value: &mut E) -> Result<()>;
+    /// A list of names that may be absent (None), e.g. the log fields to record; the
+    /// block's `check` or its user checks the names themselves.
+    fn optional_names(&mut self, f: &Field, value: &mut Option<Vec<String>>) -> Result<()>;
     fn table<T: Config>(&mut self, f: &Field, value: &mut T) -> Result<()>;
     /// A block that may be absent (None), e.g. the adaptive law of a controller.
     fn optional_table<T: Config>(&mut self, f: &Field, value: &mut Option<T>) -> Result<()>;

@@ -228,6 +228,29 @@ impl Visitor for Reader<'_> {
         Ok(())
     }
 
+    fn optional_names(&mut self, f: &Field, value: &mut Option<Vec<String>>) -> Result<()> {
+        let path = self.path.key(f.key);
+        match self.take(f.key) {
+            None => {}
+            Some(Value::Null) => *value = None,
+            Some(v) => {
+                let Some(items) = v.items() else {
+                    return Err(path.error(v, EXPECTED_NAMES));
+                };
+                let names = items
+                    .iter()
+                    .enumerate()
+                    .map(|(i, item)| match item {
+                        Value::Str(s) => Ok(s.clone()),
+                        _ => Err(path.index(i).error(item, "a name (a string)")),
+                    })
+                    .collect::<Result<_>>()?;
+                *value = Some(names);
+            }
+        }
+        Ok(())
+    }
+
     fn table<T: Config>(&mut self, f: &Field, value: &mut T) -> Result<()> {
         let path = self.path.key(f.key);
         if let Some(v) = self.take(f.key) {
@@ -308,6 +331,9 @@ fn read_tagged<T: Tagged>(path: &Path, v: &Value, value: &mut T) -> Result<()> {
     value.visit_kind(&mut sub)?;
     sub.finish()
 }
+
+/// What an `optional_names` field accepts.
+pub(crate) const EXPECTED_NAMES: &str = "a list of names (strings), or None";
 
 pub(crate) fn expected_integer(min: usize, max: usize) -> String {
     if max == usize::MAX {
@@ -418,6 +444,10 @@ impl Visitor for Validator {
     }
 
     fn choice<E: Choice>(&mut self, _f: &Field, _value: &mut E) -> Result<()> {
+        Ok(())
+    }
+
+    fn optional_names(&mut self, _f: &Field, _value: &mut Option<Vec<String>>) -> Result<()> {
         Ok(())
     }
 

@@ -1,7 +1,7 @@
 //! The schema as data (every field with its rule, unit and default), and a configuration
 //! written back as a [`Value`] tree.
 
-use super::reader::{expected_choice, expected_integer};
+use super::reader::{expected_choice, expected_integer, EXPECTED_NAMES};
 use super::{
     expected_number, expected_numbers, Choice, Config, Field, Len, Path, Range, Tagged, Value,
     Visitor,
@@ -14,7 +14,8 @@ pub struct FieldInfo {
     /// Full path, e.g. `plant.vehicle.mass`.
     pub path: String,
     /// `number`, `numbers` (fixed count), `vector`, `optional_vector`, `rows`, `triples`,
-    /// `integer`, `flag`, `choice`, `table`, `optional_table` or `tagged`.
+    /// `integer`, `flag`, `choice`, `optional_names`, `table`, `optional_table` or
+    /// `tagged`.
     pub kind: &'static str,
     /// Allowed values of each number (number-valued kinds).
     pub range: Option<Range>,
@@ -110,6 +111,12 @@ impl SchemaWriter {
         self.out.extend(sub.out);
         Ok(())
     }
+}
+
+fn names_value(names: &Option<Vec<String>>) -> Value {
+    names.as_ref().map_or(Value::Null, |names| {
+        Value::List(names.iter().cloned().map(Value::Str).collect())
+    })
 }
 
 fn floats(values: &[f64]) -> Value {
@@ -214,6 +221,19 @@ impl Visitor for SchemaWriter {
         if let Some(last) = self.out.last_mut() {
             last.choices = E::NAMES.to_vec();
         }
+        Ok(())
+    }
+
+    fn optional_names(&mut self, f: &Field, value: &mut Option<Vec<String>>) -> Result<()> {
+        let default = names_value(value);
+        self.push(
+            f,
+            "optional_names",
+            None,
+            None,
+            default,
+            EXPECTED_NAMES.into(),
+        );
         Ok(())
     }
 
@@ -322,6 +342,10 @@ impl Visitor for ValueWriter {
 
     fn choice<E: Choice>(&mut self, f: &Field, value: &mut E) -> Result<()> {
         self.put(f, Value::Str(value.name().to_string()))
+    }
+
+    fn optional_names(&mut self, f: &Field, value: &mut Option<Vec<String>>) -> Result<()> {
+        self.put(f, names_value(value))
     }
 
     fn table<T: Config>(&mut self, f: &Field, value: &mut T) -> Result<()> {
