@@ -7,6 +7,9 @@ Three lines run the paper's step scenario::
     import slung
     result = slung.simulate(control=slung.Controller(), reference=slung.Waypoints.hold((3, 2, 1)),
                             initial=slung.paper_initial())
+
+Long runs stream to a file (``simulate(..., output="run.h5")``, read back by
+:func:`load`), results export to pandas (``result.to_dataframe()``; docs/io.md).
 """
 
 from ._core import __version__
@@ -29,6 +32,7 @@ from .result import Result, Status
 from .schedules import Disturbance, Schedule, Waypoints
 from .schema import json_schema as schema
 from .sim import simulate
+from .store import load
 
 __all__ = [
     "Adaptive",
@@ -56,6 +60,7 @@ __all__ = [
     "Vehicle",
     "Waypoints",
     "__version__",
+    "load",
     "paper_controller",
     "paper_initial",
     "simulate",

@@ -105,12 +105,13 @@ def simulate_batch(
     with ProgressBar("batch", force=False) as bar:
         bar.enabled = bar.enabled and progress
         for start in range(0, len(configs), chunk):
-            raws, interrupted = _core.simulate_batch(configs[start : start + chunk], workers)
-            for raw in raws:
+            part = configs[start : start + chunk]
+            raws, interrupted = _core.simulate_batch(part, workers)
+            for raw, config in zip(raws, part):
                 if raw is None or raw["keyboard_interrupt"]:
                     results.append(None)
                     continue
-                result = Result.from_core(raw)
+                result = Result.from_core(raw, config)
                 results.append(result if reduce is None else reduce(result))
             if interrupted:
                 results.extend([None] * (len(configs) - len(results)))

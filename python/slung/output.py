@@ -107,6 +107,13 @@ class OutputDir:
         return target
 
     @contextlib.contextmanager
+    def writing(self, name: str) -> Iterator[Path]:
+        """A temporary path to write ``name`` into (by a library that wants a path); it
+        is renamed into place when the block completes and removed if it fails."""
+        with self._temporary(self.file(name)) as temp:
+            yield temp
+
+    @contextlib.contextmanager
     def streaming(self, name: str) -> Iterator[Path]:
         """A temporary path to write ``name`` into while a run goes on; it is renamed
         into place however the block ends (done, failed or interrupted), so what is on

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Sequence
+from dataclasses import replace
+from pathlib import Path
 from typing import Any, Union
 
 from . import _core
@@ -77,12 +79,12 @@ def run_config(
     }
 
 
-def finish(raw: dict[str, Any], raise_on_failure: bool, stacklevel: int = 3) -> Result:
-    """A :class:`Result` from the core's outcome: Ctrl-C raises :class:`Interrupted`, a
-    failure raises its :class:`SimulationError` when ``raise_on_failure``, a slack cable
-    warns."""
-    result = Result.from_core(raw)
-    if raw["keyboard_interrupt"]:
+def finish(
+    result: Result, keyboard_interrupt: bool, raise_on_failure: bool, stacklevel: int = 3
+) -> Result:
+    """``result`` handed back: Ctrl-C raises :class:`Interrupted`, a failure raises its
+    :class:`SimulationError` when ``raise_on_failure``, a slack cable warns."""
+    if keyboard_interrupt:
         exc = Interrupted(f"interrupted at t = {result.t[-1] if len(result.t) else 0.0:.4f} s")
         exc.result = result
         raise exc
@@ -109,6 +111,9 @@ def simulate(
     disturbance: Disturbance | None = None,
     progress: bool | Callable[[int, int], Any] = False,
     raise_on_failure: bool = True,
+    channels: Sequence[str] | None = None,
+    output: str | Path | None = None,
+    chunk_steps: int | None = None,
 ) -> Result:
     """Simulate one run, entirely in Rust with the GIL released.
 
@@ -127,9 +132,19 @@ def simulate(
         raise_on_failure: raise a :class:`SimulationError` (with the partial ``result``)
             when the run diverges; False returns the partial result with ``status``
             ``"diverged"`` instead.
+        channels: the arrays to log (``time`` always is), e.g. ``["position",
+            "swing"]``; None logs every one (``settings.channels``, which this replaces).
+            An array left out costs no memory and no logging work.
+        output: an HDF5 file (``.h5``/``.hdf5``, needs ``slung[io]``) to stream every
+            logged sample to while the core runs, instead of keeping the log in memory:
+            written under a temporary name and renamed into place however the run ends,
+            with the run's configuration, units and status (docs/io.md).
+        chunk_steps: with ``output``, integration steps between writes (default 20,000);
+            it does not change what is written.
 
     Returns:
-        A :class:`Result` of named numpy arrays. A run whose cable went slack is returned
+        A :class:`Result` of named numpy arrays (with ``output``: backed by the file, its
+        arrays h5py datasets read when sliced). A run whose cable went slack is returned
         with status ``"slack_cable"`` and a :class:`SlackCableWarning`.
 
     Raises:
@@ -137,6 +152,10 @@ def simulate(
         SimulationError: the run failed (``raise_on_failure``).
         Interrupted: Ctrl-C (a ``KeyboardInterrupt``; ``.result`` holds the partial run).
     """
+    if channels is not None:
+        if isinstance(channels, str):
+            raise parameter_error("channels", channels, "a list of array names, or None")
+        settings = replace(settings or Settings(), channels=tuple(channels))
     config = run_config(
         plant,
         control,
@@ -145,13 +164,35 @@ def simulate(
         settings=settings,
         disturbance=disturbance,
     )
-    if progress is True:
-        with ProgressBar("simulating") as bar:
-            raw = _core.simulate(config, bar.update)
-    elif progress is False or progress is None:
-        raw = _core.simulate(config, None)
-    elif callable(progress):
-        raw = _core.simulate(config, progress)
-    else:
+    if not (progress is None or isinstance(progress, bool) or callable(progress)):
         raise parameter_error("progress", progress, "True, False or a callable (done, total)")
-    return finish(raw, raise_on_failure)
+    if output is None:
+        if chunk_steps is not None:
+            raise parameter_error("chunk_steps", chunk_steps, "None without output=...")
+        with ProgressBar("simulating", force=False) as bar:
+            bar.enabled = bar.enabled and progress is True
+            callback = bar.update if progress is True else (progress or None)
+            raw = _core.simulate(config, callback)
+        return finish(Result.from_core(raw, config), raw["keyboard_interrupt"], raise_on_failure)
+    return _stream(config, output, chunk_steps, progress, raise_on_failure)
+
+
+def _stream(
+    config: dict[str, Any],
+    output: str | Path,
+    chunk_steps: int | None,
+    progress: bool | Callable[[int, int], Any] | None,
+    raise_on_failure: bool,
+) -> Result:
+    """:func:`simulate` with ``output``: the run streamed to an HDF5 file."""
+    from .store import CHUNK_STEPS, HDF5_SUFFIXES, output_file, stream
+
+    steps = CHUNK_STEPS if chunk_steps is None else chunk_steps
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise parameter_error("chunk_steps", chunk_steps, "an integer >= 1, or None")
+    directory, name = output_file(output, HDF5_SUFFIXES)
+    with ProgressBar("simulating", force=False) as bar:
+        bar.enabled = bar.enabled and progress is True
+        callback = bar.update if progress is True else (progress or None)
+        result, keyboard = stream(config, directory, name, chunk_steps=steps, progress=callback)
+    return finish(result, keyboard, raise_on_failure, stacklevel=4)
