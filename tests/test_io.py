@@ -380,3 +380,54 @@ def test_without_the_io_extra_the_error_says_what_to_install(tmp_path, monkeypat
         warnings.simplefilter("error")
         simulate(settings=Settings(duration=0.01)).save(tmp_path / "r.npz")  # numpy only
     assert math.isfinite(slung.load(tmp_path / "r.npz").min_tension)
+
+
+# --------------------------------------------------------------------------- commands
+
+
+HOP = """
+name = "hop"
+[reference]
+times = [0.0]
+positions = [[0.0, 0.0, 1.0]]
+[settings]
+duration = 1.0
+"""
+
+
+def test_slung_run_output_streams_each_run_to_its_file(tmp_path, capsys):
+    from slung.cli import main
+
+    scenario = tmp_path / "hop.toml"
+    scenario.write_text(HOP)
+    out = tmp_path / "logs"
+    assert main(["run", str(scenario), "--output", str(out)]) == 0
+    printed = capsys.readouterr().out
+    for controller in ("robust", "adaptive"):
+        path = out / f"hop_{controller}.h5"
+        assert f"wrote {path}" in printed
+        memory, _ = slung.scenarios.load_scenario(scenario).run(controller)
+        with slung.load(path) as back:
+            assert_same_run(back, memory)
+            assert json.loads(h5py.File(path, "r").attrs["settings"])["duration"] == 1.0
+    assert "arrival [s]" in printed or "arrival: never" in printed
+    # The directory is checked like every output directory: not a foreign non-empty one.
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    assert main(["run", str(scenario), "--output", str(foreign)]) == 2
+
+
+def test_slung_reproduce_logs_saves_the_reference_runs(tmp_path, monkeypatch):
+    import types
+
+    import slung.report
+    from slung.cli import main
+
+    result = simulate(**closed_loop(0.2))
+    fake = types.SimpleNamespace(results={"step": {"robust": result, "adaptive": result}})
+    monkeypatch.setattr(slung.report, "reproduce", lambda *a, **k: fake)
+    assert main(["reproduce", "--out", str(tmp_path / "rep"), "--logs", "--quiet"]) == 0
+    for controller in ("robust", "adaptive"):
+        with slung.load(tmp_path / "rep" / "logs" / f"step_{controller}.h5") as back:
+            assert_same_run(back, result)

@@ -9,7 +9,9 @@ Three lines run the paper's step scenario::
                             initial=slung.paper_initial())
 
 Long runs stream to a file (``simulate(..., output="run.h5")``, read back by
-:func:`load`), results export to pandas (``result.to_dataframe()``; docs/io.md).
+:func:`load`), results export to pandas (``result.to_dataframe()``), and
+:func:`sweep` runs a scenario over a grid of parameters, locally or on a cluster
+(docs/io.md).
 """
 
 from ._core import __version__
@@ -33,6 +35,7 @@ from .schedules import Disturbance, Schedule, Waypoints
 from .schema import json_schema as schema
 from .sim import simulate
 from .store import load
+from .sweeps import sweep
 
 __all__ = [
     "Adaptive",
@@ -66,4 +69,5 @@ __all__ = [
     "simulate",
     "schema",
     "simulate_batch",
+    "sweep",
 ]

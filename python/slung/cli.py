@@ -9,10 +9,10 @@ import sys
 from collections.abc import Sequence
 
 from . import __version__
-from .commands import demo, reproduce, run, scenarios
+from .commands import demo, reproduce, run, scenarios, sweep
 from .errors import Interrupted, SlungError
 
-COMMANDS = (reproduce, run, demo, scenarios)
+COMMANDS = (reproduce, run, sweep, demo, scenarios)
 """The subcommand modules, in the order ``slung --help`` lists them."""
 
 EXIT_STATUSES = """exit status:

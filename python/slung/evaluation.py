@@ -36,6 +36,7 @@ from .scenarios import Leg, Scenario
 
 __all__ = [
     "AXES",
+    "CHANNELS",
     "LOST_ERROR_M",
     "STATUSES",
     "LegFigures",
@@ -55,6 +56,19 @@ __all__ = [
 ]
 
 AXES = ("x", "y", "z")
+CHANNELS = (
+    "time",
+    "position",
+    "swing",
+    "tension",
+    "saturated",
+    "u",
+    "reference",
+    "euler",
+    "actuators",
+)
+"""The log arrays :func:`evaluate` reads: a run measured only needs these
+(``settings.channels``)."""
 STATUSES = ("ok", "diverged", "slack_cable")
 LOST_ERROR_M = 10.0
 """Position error [m] beyond which a run that has not tripped a divergence limit is called

@@ -4,6 +4,9 @@
 overlaid (robust and adaptive: the paper's Figures 2, 4, 6, 8), :func:`plot_inputs` the
 actuator states, i.e. the control effort (tilt angles and rotor speeds: Figures 3, 5, 7, 9).
 
+:func:`plot_sweep` draws a metric of a sweep (:func:`slung.sweep`) over one or two of its
+parameters, as a heat map.
+
 The functions build :class:`matplotlib.figure.Figure` objects directly (the Agg canvas, no
 pyplot), so they never change the user's matplotlib backend and work without a display.
 Pass ``path`` to save a PNG; the figure is returned either way.
@@ -15,13 +18,14 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import matplotlib
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .result import Result
 
-__all__ = ["plot_inputs", "plot_states"]
+__all__ = ["plot_inputs", "plot_states", "plot_sweep"]
 
 _STYLES = [
     {"color": "tab:blue", "linestyle": "-"},
@@ -170,5 +174,69 @@ def plot_inputs(
     axes[0, n - 1].legend(loc="best", fontsize=8, ncol=2)
     if title:
         fig.suptitle(title)
+    _save(fig, path, dpi)
+    return fig
+
+
+def plot_sweep(
+    frame: Any,
+    metric: str,
+    params: Sequence[str],
+    *,
+    title: str = "",
+    path: str | Path | None = None,
+    dpi: int = 110,
+) -> Figure:
+    """``metric`` of a sweep's frame (:func:`slung.sweep`) over its parameters
+    ``params`` (the first two; the mean over seeds and any other parameter), one panel
+    per controller: a heat map over two parameters, a line over one. Each cell is the
+    mean over the runs that ended ok and names how many did not; a cell with no value
+    (none ok, or the metric undefined, e.g. never settled) is grey."""
+    controllers = list(dict.fromkeys(frame["controller"]))
+    two = len(params) >= 2
+    fig, axes = _figure(1, len(controllers), (5.6 * len(controllers) + 0.6, 4.6))
+    axes[0, 0].get_gridspec().update(bottom=0.14, top=0.84, wspace=0.35)
+    for ax, controller in zip(axes[0], controllers):
+        runs = frame[frame["controller"] == controller]
+        ok = runs[runs["status"] == "ok"]
+        keys = list(params[:2]) if two else [params[0]]
+        mean = ok.groupby(keys)[metric].mean()
+        failed = (runs["status"] != "ok").groupby([runs[k] for k in keys]).sum()
+        if not two:
+            xs = list(dict.fromkeys(runs[params[0]]))
+            ax.plot(xs, [mean.get(x, np.nan) for x in xs], "o-")
+            for x in xs:
+                if failed.get(x, 0):
+                    ax.annotate(f"{failed[x]} failed", (x, 0), xycoords=("data", "axes fraction"))
+            ax.set_xlabel(params[0])
+            ax.set_ylabel(metric)
+            ax.grid(True, alpha=0.3)
+        else:
+            xs = list(dict.fromkeys(runs[params[0]]))
+            ys = list(dict.fromkeys(runs[params[1]]))
+            grid = np.array([[mean.get((x, y), np.nan) for x in xs] for y in ys], dtype=float)
+            cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.8")
+            image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto", cmap=cmap)
+            fig.colorbar(image, ax=ax, label=metric)
+            for i, y in enumerate(ys):
+                for j, x in enumerate(xs):
+                    text = "" if np.isnan(grid[i, j]) else f"{grid[i, j]:.3g}"
+                    if failed.get((x, y), 0):
+                        text += f"\n{failed[(x, y)]} failed"
+                    dark = np.isnan(grid[i, j]) or image.norm(grid[i, j]) < 0.6
+                    ax.text(
+                        j, i, text, ha="center", va="center", fontsize=7, color="w" if dark else "k"
+                    )
+            ax.set_xticks(
+                range(len(xs)), [f"{x:g}" if isinstance(x, float) else str(x) for x in xs]
+            )
+            ax.set_yticks(
+                range(len(ys)), [f"{y:g}" if isinstance(y, float) else str(y) for y in ys]
+            )
+            ax.set_xlabel(params[0])
+            ax.set_ylabel(params[1])
+        ax.set_title(str(controller))
+    over = ", ".join(["seeds", *params[2 if two else 1 :]])
+    fig.suptitle(f"{title or metric}\n(mean over {over}; runs that ended ok)", fontsize=10)
     _save(fig, path, dpi)
     return fig

@@ -50,6 +50,7 @@ __all__ = [
     "load_scenario",
     "preset",
     "presets",
+    "resolve",
     "scenario_dir",
     "scenario_file",
     "scenario_from_dict",
@@ -245,6 +246,36 @@ class Scenario:
             raise_on_failure=False,
         )
 
+    def file_data(self) -> dict[str, Any]:
+        """The scenario as the parsed contents of a scenario file, which
+        :func:`scenario_from_dict` reads back into an equal Scenario (its legs are
+        recomputed from the reference). Sweeps change a copy of it by path."""
+        dist = self.disturbance
+        disturbance: dict[str, Any] = {"kind": dist.kind}
+        for key in _DISTURBANCE_KEYS[dist.kind][1:]:
+            value = getattr(dist, key)
+            if value is not None:
+                disturbance[key] = value
+        controller: dict[str, Any] = dict(self.controller_overrides)
+        if self.adaptive_overrides:
+            controller["adaptive"] = dict(self.adaptive_overrides)
+        data: dict[str, Any] = {
+            "name": self.name,
+            "description": self.description,
+            "amplitude": self.amplitude,
+            "controllers": list(self.controllers),
+            "reference": {k: v for k, v in self.reference.to_dict().items() if k != "kind"},
+            "initial": self.initial.to_dict(),
+            "settings": self.settings.to_dict(),
+            "plant": self.plant.to_dict(),
+            "controller": controller,
+            "disturbance": disturbance,
+            "metrics": self.metrics.to_dict(),
+        }
+        if self.seed is not None:
+            data["seed"] = self.seed
+        return _as_toml_data(data)  # type: ignore[no-any-return]
+
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready description (what a scenario file holds)."""
         return {
@@ -265,6 +296,15 @@ class Scenario:
             "controller_overrides": dict(self.controller_overrides),
             "adaptive_overrides": dict(self.adaptive_overrides),
         }
+
+
+def _as_toml_data(value: Any) -> Any:
+    """``value`` with tuples as lists, as a TOML file's contents are parsed."""
+    if isinstance(value, dict):
+        return {k: _as_toml_data(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_as_toml_data(v) for v in value]
+    return value
 
 
 # --------------------------------------------------------------------------- presets
@@ -301,6 +341,25 @@ def preset(name: str) -> Scenario:
 def presets() -> dict[str, Scenario]:
     """Every shipped scenario, by name, in the order of :func:`shipped`."""
     return {name: preset(name) for name in shipped()}
+
+
+def resolve(name_or_path: str | Path) -> Scenario:
+    """The scenario in the file ``name_or_path``, or the shipped scenario of that name."""
+    if Path(name_or_path).is_file():
+        return load_scenario(name_or_path)
+    name = str(name_or_path)
+    names = shipped()
+    if name in names:
+        return preset(name)
+    looks_like_path = name.endswith(".toml") or any(c in name for c in "/\\")
+    if looks_like_path:
+        return load_scenario(name)  # raises: cannot read, naming the file
+    err = ParameterError(
+        f"{name!r} is neither a scenario file nor a shipped scenario: expected a "
+        f"path to a TOML file or one of {', '.join(names)}"
+    )
+    err.parameter, err.value, err.expected = "scenario", name, ", ".join(names)
+    raise err
 
 
 # --------------------------------------------------------------------------- scenario files

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import Any
 
 NAME = "reproduce"
@@ -13,7 +14,11 @@ def main(args: argparse.Namespace) -> int:
 
     if args.seeds < 1:
         raise SystemExit("slung reproduce: --seeds must be >= 1")
-    reproduce(
+    if args.logs:
+        from .._optional import need
+
+        need("h5py", "io")  # before the runs, not after
+    rep = reproduce(
         args.out,
         seeds=args.seeds,
         amplitude=args.amplitude,
@@ -21,7 +26,23 @@ def main(args: argparse.Namespace) -> int:
         variants=not args.no_variants,
         progress=not args.quiet,
     )
+    if args.logs:
+        _save_logs(rep.results, Path(args.out) / "logs")
     return 0
+
+
+def _save_logs(results: dict[str, dict[str, Any]], folder: Path) -> None:
+    """The reference runs' logs (the arrays the figures draw), one HDF5 file each:
+    ``logs/<scenario>_<controller>.h5``."""
+    from ..output import OutputDir
+
+    logs = OutputDir(folder).check()
+    written = [
+        result.save(logs.file(f"{scenario}_{controller}.h5"))
+        for scenario, runs in results.items()
+        for controller, result in runs.items()
+    ]
+    print(f"wrote {len(written)} run logs to {folder}/")
 
 
 def add_parser(sub: Any) -> None:
@@ -53,6 +74,12 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--no-variants", action="store_true", help="skip the variations of the adaptive law"
+    )
+    p.add_argument(
+        "--logs",
+        action="store_true",
+        help="also save the reference runs' logs (the arrays the figures draw) as "
+        "DIR/logs/<scenario>_<controller>.h5 (HDF5; needs slung[io])",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=main)

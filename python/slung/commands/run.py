@@ -10,28 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
-from ..errors import ParameterError
-from ..scenarios import Scenario, load_scenario, preset, shipped
+from ..scenarios import resolve
 
 NAME = "run"
-
-
-def resolve(name_or_path: str) -> Scenario:
-    """A scenario file's path, or the name of a shipped scenario."""
-    if Path(name_or_path).is_file():
-        return load_scenario(name_or_path)
-    names = shipped()
-    if name_or_path in names:
-        return preset(name_or_path)
-    looks_like_path = name_or_path.endswith(".toml") or any(c in name_or_path for c in "/\\")
-    if looks_like_path:
-        return load_scenario(name_or_path)  # raises: cannot read, naming the file
-    err = ParameterError(
-        f"{name_or_path!r} is neither a scenario file nor a shipped scenario: expected a "
-        f"path to a TOML file or one of {', '.join(names)}"
-    )
-    err.parameter, err.value, err.expected = "scenario", name_or_path, ", ".join(names)
-    raise err
 
 
 def main(args: argparse.Namespace) -> int:
@@ -48,7 +29,10 @@ def main(args: argparse.Namespace) -> int:
     seed = args.seed if args.seed is not None else scenario.seed
     jobs = [Job(scenario, c, seed=seed, label=c, keep=True) for c in names]
     t0 = time.perf_counter()
-    pairs: list[tuple[Result, Generated]] = run_many(jobs, workers=args.workers)
+    if args.output:
+        pairs: list[tuple[Result, Generated]] = _streamed(jobs, args.output, args.force)
+    else:
+        pairs = run_many(jobs, workers=args.workers)
     elapsed = time.perf_counter() - t0
     records = {}
     print(f"{scenario.name}: {scenario.description}")
@@ -98,6 +82,35 @@ def main(args: argparse.Namespace) -> int:
     return 0 if all(res.status == "ok" for res, _g in pairs) else 1
 
 
+def _streamed(jobs: list[Any], folder: str, force: bool) -> list[tuple[Any, Any]]:
+    """Each job streamed to ``folder/<scenario>_<controller>.h5`` as it runs, one after
+    the other; returns each result (the arrays the metrics and figures read, from the
+    file) with its disturbance."""
+    from ..batch import prepare
+    from ..errors import Interrupted
+    from ..evaluation import CHANNELS
+    from ..output import OutputDir
+    from ..progress import ProgressBar
+    from ..sim import run_config
+    from ..store import stream
+
+    directory = OutputDir(folder, force=force).check()
+    pairs = []
+    for job, ctrl, generated in prepare(jobs):
+        config = run_config(**job.scenario.run_kwargs(ctrl, generated, job.settings))
+        name = f"{job.scenario.name}_{job.label}.h5"
+        with ProgressBar(f"{job.label} -> {name}") as bar:
+            streamed, keyboard = stream(config, directory, name, progress=bar.update)
+        with streamed:
+            if keyboard:
+                exc = Interrupted(f"interrupted; {directory.file(name)} holds the run so far")
+                exc.result = streamed
+                raise exc
+            pairs.append((streamed.in_memory(CHANNELS), generated))
+        print(f"wrote {directory.file(name)}")
+    return pairs
+
+
 def add_parser(sub: Any) -> None:
     p = sub.add_parser(
         NAME,
@@ -120,4 +133,12 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=None, help="disturbance seed (random kinds)")
     p.add_argument("--out", default=None, metavar="DIR", help="write figures and metrics here")
     p.add_argument("--workers", type=int, default=None, help="parallel runs")
+    p.add_argument(
+        "--output",
+        default=None,
+        metavar="DIR",
+        help="stream each run's whole log to DIR/<scenario>_<controller>.h5 (HDF5) as it "
+        "runs, one run after the other, instead of holding it in memory (needs slung[io])",
+    )
+    p.add_argument("--force", action="store_true", help="write --output into a non-empty directory")
     p.set_defaults(func=main)
