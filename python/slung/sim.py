@@ -80,6 +80,18 @@ def run_config(
 
 
 def finish(
+    raw: dict[str, Any],
+    raise_on_failure: bool,
+    stacklevel: int = 3,
+    config: dict[str, Any] | None = None,
+) -> Result:
+    """A :class:`Result` from the core's outcome (``config``: the run's configuration),
+    handed back as :func:`conclude` says."""
+    result = Result.from_core(raw, config)
+    return conclude(result, raw["keyboard_interrupt"], raise_on_failure, stacklevel + 1)
+
+
+def conclude(
     result: Result, keyboard_interrupt: bool, raise_on_failure: bool, stacklevel: int = 3
 ) -> Result:
     """``result`` handed back: Ctrl-C raises :class:`Interrupted`, a failure raises its
@@ -173,7 +185,7 @@ def simulate(
             bar.enabled = bar.enabled and progress is True
             callback = bar.update if progress is True else (progress or None)
             raw = _core.simulate(config, callback)
-        return finish(Result.from_core(raw, config), raw["keyboard_interrupt"], raise_on_failure)
+        return finish(raw, raise_on_failure, config=config)
     return _stream(config, output, chunk_steps, progress, raise_on_failure)
 
 
@@ -195,4 +207,4 @@ def _stream(
         bar.enabled = bar.enabled and progress is True
         callback = bar.update if progress is True else (progress or None)
         result, keyboard = stream(config, directory, name, chunk_steps=steps, progress=callback)
-    return finish(result, keyboard, raise_on_failure, stacklevel=4)
+    return conclude(result, keyboard, raise_on_failure, stacklevel=4)
