@@ -14,7 +14,10 @@ Plant state layout (``17 + 3n`` values for ``n`` rotors, world frame unless note
 ``[0:3]`` position p [m], ``[3:6]`` velocity v [m/s], ``[6:10]`` attitude quaternion
 (w, x, y, z) body to world, ``[10:13]`` body rates omega [rad/s] (body frame),
 ``[13:15]`` swing angles (theta_x, theta_y) [rad], ``[15:17]`` swing rates [rad/s],
-``[17:17+3n]`` actuators (alpha_1..n [rad], beta_1..n [rad], omega_1..n [rad/s]).
+``[17:17+3n]`` actuators (alpha_1..n [rad], beta_1..n [rad], omega_1..n [rad/s]); a cable
+that can go slack (``plant.payload.cable = "slack"``) adds ``[17+3n:20+3n]`` the payload's
+position [m] and ``[20+3n:23+3n]`` its velocity [m/s] (the free payload's state while
+slack; kept equal to the taut description while taut).
 """
 
 from collections.abc import Callable, Mapping, Sequence
@@ -28,6 +31,8 @@ __all__ = [
     "__version__",
     "controller_violations",
     "defaults",
+    "dryden_filter",
+    "dryden_wind",
     "hover_speed",
     "initial_state",
     "plant_derivative",
@@ -36,6 +41,7 @@ __all__ = [
     "simulate",
     "simulate_batch",
     "validate_config",
+    "wind_values",
 ]
 
 __version__: str
@@ -77,8 +83,10 @@ def simulate(
         ``"interrupted"``), ``error`` (the :mod:`slung.errors` exception of a failure, not
         raised, with ``time``, ``state``, ``value``; or None), ``keyboard_interrupt``
         (Ctrl-C stopped the run), ``slack_time`` (first time [s] the tension was negative,
-        or None), ``min_tension`` [N], ``steps`` (integration steps taken) and
-        ``final_state`` (plant then controller states).
+        or None; a cable that can go slack: the first time it did), ``min_tension`` [N],
+        ``steps`` (integration steps taken), ``final_state`` (plant then controller
+        states) and ``cable_events`` (a cable that can go slack: each time it went slack
+        or taut again, as dicts of ``time`` [s], ``taut`` and ``energy_lost`` [J]).
 
     Raises:
         slung.errors.ParameterError: the configuration is invalid (nothing was run), or
@@ -155,7 +163,7 @@ def plant_derivative(
     torque: Sequence[float] | npt.NDArray[np.float64] | None = None,
     wind: Sequence[float] | npt.NDArray[np.float64] | None = None,
 ) -> tuple[npt.NDArray[np.float64], _Derived]:
-    """The plant dynamics at one state.
+    """The plant dynamics at one state (with a taut cable).
 
     Args:
         plant: the plant description.
@@ -165,8 +173,8 @@ def plant_derivative(
             rad/s^2); an actuator at a state limit does not move further past it.
         force: disturbance force on the vehicle, world frame [N] (3 values; default 0).
         torque: disturbance torque on the vehicle, body frame [N m] (3 values; default 0).
-        wind: air velocity, world frame [m/s] (3 values; default 0): the vehicle's drag
-            acts on its velocity relative to it.
+        wind: air velocity, world frame [m/s] (3 values; default 0): the vehicle's and
+            the payload's drag act on their velocities relative to it.
 
     Returns:
         The state derivative (same layout and length as ``state``) and the derived
@@ -175,6 +183,36 @@ def plant_derivative(
     Raises:
         slung.errors.ParameterError: invalid plant, or an argument of the wrong length.
     """
+
+def dryden_wind(
+    noise: npt.NDArray[np.float64],
+    mean: Sequence[float],
+    sigma: Sequence[float],
+    length_scale: Sequence[float],
+    airspeed: float,
+    step: float,
+) -> npt.NDArray[np.float64]:
+    """Dryden turbulence about the wind ``mean`` [m/s] (world frame): intensities
+    ``sigma`` (u, v, w) [m/s], length scales ``length_scale`` [m], frozen-turbulence
+    airspeed ``airspeed`` [m/s], one sample every ``step`` [s]. ``noise``: a contiguous
+    (N, 5) float64 array of standard normal draws, one row per sample (u, v, v, w, w; row
+    0 draws the filters' stationary first states). Returns (N, 3) wind velocities [m/s]:
+    longitudinal along the mean's horizontal direction, lateral to its left, vertical up."""
+
+def dryden_filter(
+    form: str, sigma: float, length: float, airspeed: float, step: float
+) -> dict[str, Any]:
+    """The exact discrete filter of one Dryden component (``form``: ``"longitudinal"``
+    or ``"transverse"``): ``dim`` (states used), ``transition``, ``noise_gain``,
+    ``initial_gain`` (2x2 lists) and ``output`` (2 values) of
+    ``s[k+1] = transition s[k] + noise_gain n[k]``, ``y[k] = output . s[k]``,
+    ``s[0] = initial_gain n[0]``, n standard normal."""
+
+def wind_values(wind: Mapping[str, Any], t: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The wind schedule ``wind`` (a run configuration's ``wind`` block: ``times`` [s],
+    ``values`` rows (x, y, z) [m/s]; linear in between, held at the ends) at the times
+    ``t`` (a contiguous 1-D float64 array) [s], as (N, 3) [m/s]: the values a run sees.
+    Raises ``ParameterError`` for an invalid schedule."""
 
 @final
 class Run:

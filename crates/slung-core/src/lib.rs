@@ -8,6 +8,7 @@
 //! [`reference::Reference`], and a [`Simulation`] can be advanced step by step, handing
 //! over its [`log::Log`] in chunks.
 
+pub mod cable;
 pub mod config;
 pub mod control;
 pub mod error;
@@ -22,9 +23,10 @@ pub mod rotors;
 pub mod run_config;
 pub mod schedule;
 pub mod sim;
+pub mod turbulence;
 
 pub use error::{Result, SlungError};
-pub use params::{ActuatorLimits, PayloadParams, PlantParams, VehicleParams};
+pub use params::{ActuatorLimits, CableModel, PayloadParams, PlantParams, VehicleParams};
 pub use plant::{Disturbance, Plant, Rates};
 pub use run_config::{ControllerSpec, InitialState, RunConfig, SimSettings};
 pub use sim::{run_many, simulate, Outcome, RunStatus, Simulation};

@@ -3,6 +3,7 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_6};
 
+use crate::choice;
 use crate::config::{Config, Field, Path, Range, Visitor};
 use crate::error::{Result, SlungError};
 
@@ -117,7 +118,20 @@ impl Config for VehicleParams {
     }
 }
 
-/// The slung payload: a point mass on a rigid massless cable.
+/// What the cable can do (docs/model.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CableModel {
+    /// Always taut: the payload stays on the sphere of radius l (a negative tension is
+    /// only flagged, the run's status is then `slack_cable`).
+    #[default]
+    Rigid,
+    /// Taut while it pulls; where the tension would go negative the payload flies free
+    /// until the cable is taut again, which it becomes through an inelastic impulse.
+    Slack,
+}
+choice!(CableModel { Rigid = "rigid", Slack = "slack" });
+
+/// The slung payload: a point mass on a massless, inextensible cable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PayloadParams {
     /// Payload mass m [kg].
@@ -126,6 +140,10 @@ pub struct PayloadParams {
     pub length: f64,
     /// Linear damping c_theta on both swing angles [N m s].
     pub damping: f64,
+    /// Drag area C_d A [m^2]: F = -1/2 rho C_d A |v_L - wind| (v_L - wind).
+    pub drag_area: f64,
+    /// Rigid, or able to go slack.
+    pub cable: CableModel,
 }
 
 impl Default for PayloadParams {
@@ -134,6 +152,8 @@ impl Default for PayloadParams {
             mass: 1.0,
             length: 1.0,
             damping: 0.1,
+            drag_area: 0.0,
+            cable: CableModel::Rigid,
         }
     }
 }
@@ -157,6 +177,22 @@ impl Config for PayloadParams {
                 "linear damping c_theta of the swing",
             ),
             &mut self.damping,
+        )?;
+        v.number(
+            &Field::new(
+                "drag_area",
+                R::NON_NEGATIVE,
+                "m^2",
+                "drag area C_d A: F = -rho C_d A |v_L - wind| (v_L - wind) / 2",
+            ),
+            &mut self.drag_area,
+        )?;
+        v.choice(
+            &Field::plain(
+                "cable",
+                "rigid (always taut), or slack (the payload flies free while it would push)",
+            ),
+            &mut self.cable,
         )
     }
 }
@@ -251,6 +287,8 @@ pub struct PlantParams {
     pub limits: ActuatorLimits,
     /// Gravitational acceleration g [m/s^2], along -z.
     pub gravity: f64,
+    /// Air density rho [kg/m^3] (of the payload's quadratic drag).
+    pub air_density: f64,
 }
 
 impl Default for PlantParams {
@@ -260,6 +298,7 @@ impl Default for PlantParams {
             payload: PayloadParams::default(),
             limits: ActuatorLimits::default(),
             gravity: 9.81,
+            air_density: 1.225,
         }
     }
 }
@@ -283,6 +322,15 @@ impl Config for PlantParams {
                 "gravitational acceleration g, along -z",
             ),
             &mut self.gravity,
+        )?;
+        v.number(
+            &Field::new(
+                "air_density",
+                Range::NON_NEGATIVE,
+                "kg/m^3",
+                "air density rho of the payload's drag (sea level: 1.225)",
+            ),
+            &mut self.air_density,
         )
     }
 }

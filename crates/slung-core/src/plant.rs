@@ -3,13 +3,15 @@
 //! State layout (all SI, world frame unless noted), `17 + 3n` values:
 //! position p (3), velocity v (3), attitude quaternion (w, x, y, z) (4), body rates (3),
 //! swing angles (theta_x, theta_y) (2), swing rates (2), actuators
-//! (alpha_1..n, beta_1..n, omega_1..n) (3n).
+//! (alpha_1..n, beta_1..n, omega_1..n) (3n); a cable that can go slack adds the payload's
+//! position and velocity (6), the free payload's state while the cable is slack
+//! (docs/model.md §4).
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use crate::error::Result;
 use crate::math::{quat_from_euler, rotation_from_quat, sin_cos_small_lanes};
-use crate::params::PlantParams;
+use crate::params::{CableModel, PlantParams};
 use crate::rotors::{Rotors, TiltTrig, Wrench};
 
 pub const POS: usize = 0;
@@ -31,6 +33,14 @@ pub struct Disturbance {
     pub wind: Vector3<f64>,
 }
 
+/// Whether the cable pulls (the payload on its sphere, described by the swing angles) or
+/// the payload flies free (described by its own position and velocity).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CableState {
+    Taut,
+    Slack,
+}
+
 /// Everything the dynamics compute at one state, besides the state derivative itself.
 #[derive(Debug, Clone, Copy)]
 pub struct Rates {
@@ -46,11 +56,12 @@ pub struct Rates {
     pub ang_accel: Vector3<f64>,
     /// Swing-angle accelerations [rad/s^2].
     pub swing_accel: Vector2<f64>,
-    /// Unit cable direction r(theta), vehicle to payload.
+    /// Unit cable direction r(theta), vehicle to payload (while slack: the unit vector
+    /// from the vehicle to the payload).
     pub cable: Vector3<f64>,
     /// Payload acceleration [m/s^2].
     pub payload_accel: Vector3<f64>,
-    /// Cable tension T [N] (docs/spec.md §3).
+    /// Cable tension T [N] (docs/spec.md §3); 0 while slack.
     pub tension: f64,
 }
 
@@ -162,6 +173,8 @@ pub struct Plant {
     /// Largest |rate| of each actuator.
     rate_max: Vec<f64>,
     coupling: Coupling,
+    /// Index of the free payload's position (velocity follows) when the cable can go slack.
+    free_payload: Option<usize>,
 }
 
 /// Constants of the vehicle-payload coupling, computed once (the same expressions the
@@ -176,6 +189,10 @@ struct Coupling {
     inv_schur: f64,
     /// 1 / (M + m).
     inv_total: f64,
+    /// 1 / M.
+    inv_vehicle: f64,
+    /// The payload's drag per squared airspeed, rho C_d A / 2 [kg/m].
+    payload_drag: f64,
 }
 
 impl Plant {
@@ -210,9 +227,13 @@ impl Plant {
             k: m * l / total,
             inv_schur: total / (m * big_m * l * l),
             inv_total: 1.0 / total,
+            inv_vehicle: 1.0 / big_m,
+            payload_drag: 0.5 * params.air_density * params.payload.drag_area,
         };
+        let free_payload = (params.payload.cable == CableModel::Slack).then_some(ACT + 3 * n);
         Ok(Plant {
             coupling,
+            free_payload,
             rotors: Rotors::new(&params.vehicle),
             inertia: Vector3::from(params.vehicle.inertia),
             lower,
@@ -231,9 +252,14 @@ impl Plant {
         3 * self.n_rotors()
     }
 
-    /// Number of plant states, 17 + 3n.
+    /// Number of plant states: 17 + 3n, and 6 more for a cable that can go slack.
     pub fn n_states(&self) -> usize {
-        ACT + self.n_actuators()
+        ACT + self.n_actuators() + if self.free_payload.is_some() { 6 } else { 0 }
+    }
+
+    /// Whether the cable can go slack (the state then holds the free payload).
+    pub fn cable_can_go_slack(&self) -> bool {
+        self.free_payload.is_some()
     }
 
     pub fn inertia(&self) -> Vector3<f64> {
@@ -276,6 +302,7 @@ impl Plant {
         for w in &mut x[ACT + 2 * n..ACT + 3 * n] {
             *w = self.hover_speed();
         }
+        self.sync(CableState::Taut, &mut x);
         x
     }
 
@@ -283,6 +310,25 @@ impl Plant {
     /// which do not enter the mechanics (the wrench is a function of the state).
     pub fn rates(&self, x: &[f64], dist: &Disturbance) -> Rates {
         self.rates_with_wrench(x, self.rotors.wrench(&x[ACT..]), dist)
+    }
+
+    /// The dynamics in cable state `cable` (the free flight of vehicle and payload while
+    /// slack), with the rotor wrench from `memo`.
+    #[inline(always)]
+    pub fn rates_in(
+        &self,
+        cable: CableState,
+        x: &[f64],
+        dist: &Disturbance,
+        memo: &mut WrenchMemo,
+    ) -> Rates {
+        match cable {
+            CableState::Taut => self.rates_memo(x, dist, memo),
+            CableState::Slack => {
+                let wrench = memo.get(&self.rotors, &x[ACT..ACT + self.n_actuators()]);
+                self.free_rates(x, wrench, dist)
+            }
+        }
     }
 
     /// As `rates`, taking the rotor wrench from `memo` when the actuators are unchanged.
@@ -296,6 +342,22 @@ impl Plant {
     /// so that the RK4 stages, which use neither, skip the payload acceleration and tension.
     #[inline(always)]
     fn rates_with_wrench(&self, x: &[f64], wrench: Wrench, dist: &Disturbance) -> Rates {
+        // Two instances: without payload drag the dynamics are today's to the last bit and
+        // instruction.
+        if self.coupling.payload_drag > 0.0 {
+            self.coupled_rates::<true>(x, wrench, dist)
+        } else {
+            self.coupled_rates::<false>(x, wrench, dist)
+        }
+    }
+
+    #[inline(always)]
+    fn coupled_rates<const PAYLOAD_DRAG: bool>(
+        &self,
+        x: &[f64],
+        wrench: Wrench,
+        dist: &Disturbance,
+    ) -> Rates {
         let vehicle = &self.params.vehicle;
         let payload = &self.params.payload;
         let g = self.params.gravity;
@@ -305,6 +367,7 @@ impl Plant {
             k,
             inv_schur,
             inv_total,
+            ..
         } = self.coupling;
 
         let rotation = rotation_from_quat(&x[QUAT..QUAT + 4]);
@@ -323,12 +386,21 @@ impl Plant {
         // with J^T J = diag(cos^2 theta_y, 1). Eliminating p'' (Schur complement) leaves a
         // diagonal 2x2 system for theta''.
         let force = rotation * force_body - (velocity - dist.wind) * vehicle.drag + dist.force;
-        let b1 = force - Vector3::new(0.0, 0.0, total * g) - cable.h * (m * l);
+        let mut b1 = force - Vector3::new(0.0, 0.0, total * g) - cable.h * (m * l);
         let lhg = cable.h * l + Vector3::new(0.0, 0.0, g);
-        let b2 = Vector2::new(
+        let mut b2 = Vector2::new(
             -payload.damping * theta_dot[0] - m * l * cable.jx.dot(&lhg),
             -payload.damping * theta_dot[1] - m * l * cable.jy.dot(&lhg),
         );
+        // The payload's drag F_L acts at p + l r: generalised forces F_L on p and
+        // l J^T F_L on theta (virtual work).
+        let mut payload_drag = Vector3::zeros();
+        if PAYLOAD_DRAG {
+            let v_load = velocity + (cable.jx * theta_dot[0] + cable.jy * theta_dot[1]) * l;
+            payload_drag = quadratic_drag(self.coupling.payload_drag, v_load - dist.wind);
+            b1 += payload_drag;
+            b2 += Vector2::new(cable.jx.dot(&payload_drag), cable.jy.dot(&payload_drag)) * l;
+        }
         let cy = cable.cos_y;
         let swing_accel = Vector2::new(
             (b2[0] - k * cable.jx.dot(&b1)) * inv_schur / (cy * cy),
@@ -338,7 +410,12 @@ impl Plant {
         let accel =
             (b1 - (cable.jx * swing_accel[0] + cable.jy * swing_accel[1]) * (m * l)) * inv_total;
         let payload_accel = accel + r_ddot * l;
-        let tension = -m * cable.r.dot(&(payload_accel + Vector3::new(0.0, 0.0, g)));
+        // The payload's Newton law m p_L'' = -m g e3 - T r + F_L (+ the hinge damping,
+        // perpendicular to r).
+        let mut tension = -m * cable.r.dot(&(payload_accel + Vector3::new(0.0, 0.0, g)));
+        if PAYLOAD_DRAG {
+            tension += cable.r.dot(&payload_drag);
+        }
 
         // Euler's equation (paper eq 10): I w' = tau_b - w x I w + tau_dist.
         let i_omega = self.inertia.component_mul(&omega);
@@ -356,6 +433,154 @@ impl Plant {
             payload_accel,
             tension,
         }
+    }
+
+    /// The dynamics while the cable is slack: the vehicle flies alone (no cable force, no
+    /// hinge moment), the payload ballistically under gravity and its drag.
+    fn free_rates(&self, x: &[f64], wrench: Wrench, dist: &Disturbance) -> Rates {
+        let g = self.params.gravity;
+        let rotation = rotation_from_quat(&x[QUAT..QUAT + 4]);
+        let velocity = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
+        let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
+        let force = rotation * wrench.force - (velocity - dist.wind) * self.params.vehicle.drag
+            + dist.force;
+        let accel = force * self.coupling.inv_vehicle - Vector3::new(0.0, 0.0, g);
+        let (p_load, v_load) = self.free_payload_state(x);
+        let mut payload_accel = Vector3::new(0.0, 0.0, -g);
+        if self.coupling.payload_drag > 0.0 {
+            payload_accel += quadratic_drag(self.coupling.payload_drag, v_load - dist.wind)
+                / self.params.payload.mass;
+        }
+        let i_omega = self.inertia.component_mul(&omega);
+        let ang_accel =
+            (wrench.torque - omega.cross(&i_omega) + dist.torque).component_div(&self.inertia);
+        Rates {
+            rotation,
+            force_body: wrench.force,
+            torque_body: wrench.torque,
+            accel,
+            ang_accel,
+            swing_accel: Vector2::zeros(),
+            cable: self.direction_to_payload(x, p_load),
+            payload_accel,
+            tension: 0.0,
+        }
+    }
+
+    /// The unit vector from the vehicle to the free payload at `p_load` (the cable's
+    /// direction r(theta) in the degenerate case of a payload at the vehicle).
+    fn direction_to_payload(&self, x: &[f64], p_load: Vector3<f64>) -> Vector3<f64> {
+        let rel = p_load - Vector3::new(x[POS], x[POS + 1], x[POS + 2]);
+        let d = rel.norm();
+        if d > 0.0 {
+            rel / d
+        } else {
+            CableKinematics::new([x[SWING], x[SWING + 1]], [0.0, 0.0]).r
+        }
+    }
+
+    /// The free payload's position and velocity slots (a plant whose cable can go slack).
+    fn free_payload_state(&self, x: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+        let i = self.free_payload.expect("a cable that can go slack");
+        (
+            Vector3::new(x[i], x[i + 1], x[i + 2]),
+            Vector3::new(x[i + 3], x[i + 4], x[i + 5]),
+        )
+    }
+
+    /// The parts of the derivative that depend on the cable state, for a plant whose cable
+    /// can go slack, after `derivative_from_rates` has written the rest: while taut the
+    /// free payload is not integrated (`sync` rewrites it after the step); while slack the
+    /// swing angles are not (they are a chart of the direction, rewritten by `sync`) and
+    /// the payload flies with the rates' acceleration.
+    #[inline]
+    pub fn cable_derivative(&self, cable: CableState, x: &[f64], rates: &Rates, dx: &mut [f64]) {
+        let i = self.free_payload.expect("a cable that can go slack");
+        match cable {
+            CableState::Taut => dx[i..i + 6].fill(0.0),
+            CableState::Slack => {
+                dx[SWING..SWING + 4].fill(0.0);
+                for k in 0..3 {
+                    dx[i + k] = x[i + 3 + k];
+                    dx[i + 3 + k] = rates.payload_accel[k];
+                }
+            }
+        }
+    }
+
+    /// Makes the state's two descriptions of the payload agree after a step in cable state
+    /// `cable` (a no-op for a rigid cable). While taut, the free payload's slots take the
+    /// position p + l r(theta) and velocity v + l J theta'. While slack, the swing angles
+    /// take the direction from the vehicle to the payload (theta_x continued from its
+    /// previous value, not wrapped) and the swing rates that direction's rate of change.
+    pub fn sync(&self, cable: CableState, x: &mut [f64]) {
+        let Some(i) = self.free_payload else {
+            return;
+        };
+        match cable {
+            CableState::Taut => {
+                let p_load = self.taut_payload_position(x);
+                let v_load = self.taut_payload_velocity(x);
+                x[i..i + 3].copy_from_slice(p_load.as_slice());
+                x[i + 3..i + 6].copy_from_slice(v_load.as_slice());
+            }
+            CableState::Slack => {
+                let (p_load, v_load) = self.free_payload_state(x);
+                let p = Vector3::new(x[POS], x[POS + 1], x[POS + 2]);
+                let v = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
+                let rel = p_load - p;
+                let d = rel.norm();
+                if d == 0.0 {
+                    return;
+                }
+                let n = rel / d;
+                // r(theta) = (-sin theta_y, sin theta_x cos theta_y, -cos theta_x cos theta_y).
+                let theta_y = (-n[0]).clamp(-1.0, 1.0).asin();
+                let principal = n[1].atan2(-n[2]);
+                let previous = x[SWING];
+                let theta_x = previous + wrap_to_pi(principal - previous);
+                let c = CableKinematics::new([theta_x, theta_y], [0.0, 0.0]);
+                // r' = J theta', J^T J = diag(cos^2 theta_y, 1), r' = (v_L - v)_perp / d.
+                let rel_vel = v_load - v;
+                x[SWING] = theta_x;
+                x[SWING + 1] = theta_y;
+                x[SWING_RATE] = c.jx.dot(&rel_vel) / (d * c.cos_y * c.cos_y);
+                x[SWING_RATE + 1] = c.jy.dot(&rel_vel) / d;
+            }
+        }
+    }
+
+    /// The free payload's distance from the vehicle |p_L - p| [m].
+    pub fn payload_distance(&self, x: &[f64]) -> f64 {
+        let (p_load, _) = self.free_payload_state(x);
+        (p_load - Vector3::new(x[POS], x[POS + 1], x[POS + 2])).norm()
+    }
+
+    /// The cable becomes taut again: an inelastic impulse along it (docs/model.md §4). The
+    /// impulse J = mu v_r, mu = M m / (M + m), removes the separating speed v_r = n.(v_L - v)
+    /// and conserves the linear momentum; the state then takes the taut description (the
+    /// payload at distance l along n). Returns the kinetic energy lost, mu v_r^2 / 2 [J].
+    pub fn retension(&self, x: &mut [f64]) -> f64 {
+        let i = self.free_payload.expect("a cable that can go slack");
+        let (p_load, v_load) = self.free_payload_state(x);
+        let p = Vector3::new(x[POS], x[POS + 1], x[POS + 2]);
+        let v = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
+        let n = self.direction_to_payload(x, p_load);
+        let (big_m, m) = (self.params.vehicle.mass, self.params.payload.mass);
+        let mu = big_m * m / (big_m + m);
+        let separating = n.dot(&(v_load - v)).max(0.0);
+        let impulse = mu * separating;
+        let v_new = v + n * (impulse / big_m);
+        let v_load_new = v_load - n * (impulse / m);
+        x[VEL..VEL + 3].copy_from_slice(v_new.as_slice());
+        x[i + 3..i + 6].copy_from_slice(v_load_new.as_slice());
+        // The payload onto the sphere of radius l along n (a shift of |d - l|, within the
+        // event location's tolerance), then the swing angles and rates from it.
+        let on_sphere = p + n * self.params.payload.length;
+        x[i..i + 3].copy_from_slice(on_sphere.as_slice());
+        self.sync(CableState::Slack, x);
+        self.sync(CableState::Taut, x);
+        0.5 * mu * separating * separating
     }
 
     /// Rate of actuator j under the command `u`, stopped at its state limits.
@@ -471,14 +696,29 @@ impl Plant {
         }
     }
 
-    /// Payload position p + l r(theta) [m].
+    /// Payload position [m]: p + l r(theta), or the free payload's slots (which `sync`
+    /// keeps current in either cable state) for a cable that can go slack.
     pub fn payload_position(&self, x: &[f64]) -> Vector3<f64> {
+        match self.free_payload {
+            Some(_) => self.free_payload_state(x).0,
+            None => self.taut_payload_position(x),
+        }
+    }
+
+    /// Payload velocity [m/s]: v + l J theta', or the free payload's slots.
+    pub fn payload_velocity(&self, x: &[f64]) -> Vector3<f64> {
+        match self.free_payload {
+            Some(_) => self.free_payload_state(x).1,
+            None => self.taut_payload_velocity(x),
+        }
+    }
+
+    fn taut_payload_position(&self, x: &[f64]) -> Vector3<f64> {
         let r = CableKinematics::new([x[SWING], x[SWING + 1]], [0.0, 0.0]).r;
         Vector3::new(x[POS], x[POS + 1], x[POS + 2]) + r * self.params.payload.length
     }
 
-    /// Payload velocity [m/s].
-    pub fn payload_velocity(&self, x: &[f64]) -> Vector3<f64> {
+    fn taut_payload_velocity(&self, x: &[f64]) -> Vector3<f64> {
         let c = CableKinematics::new([x[SWING], x[SWING + 1]], [0.0, 0.0]);
         Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2])
             + (c.jx * x[SWING_RATE] + c.jy * x[SWING_RATE + 1]) * self.params.payload.length
@@ -504,11 +744,24 @@ impl Plant {
     /// Power delivered by the rotor wrench: (R F_b) . v + tau_b . w [W].
     pub fn rotor_power(&self, x: &[f64]) -> f64 {
         let rotation = rotation_from_quat(&x[QUAT..QUAT + 4]);
-        let Wrench { force, torque } = self.rotors.wrench(&x[ACT..]);
+        let Wrench { force, torque } = self.rotors.wrench(&x[ACT..ACT + self.n_actuators()]);
         let v = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
         let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
         (rotation * force).dot(&v) + torque.dot(&omega)
     }
+}
+
+/// Quadratic drag -k |v_air| v_air on a body moving at `v_air` relative to the air
+/// (k = rho C_d A / 2).
+#[inline]
+fn quadratic_drag(k: f64, v_air: Vector3<f64>) -> Vector3<f64> {
+    v_air * (-k * v_air.norm())
+}
+
+/// `angle` moved by a whole number of turns into [-pi, pi].
+fn wrap_to_pi(angle: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    angle - tau * (angle / tau).round()
 }
 
 /// The rate `u` of an actuator at `value`, zero where it would push past a state limit.

@@ -9,8 +9,9 @@ use crate::config::{python_float, Config, Field, Path, Range, Tagged, Visitor};
 use crate::control::{ControlLaw, Mssc, MsscConfig, OpenLoop, OpenLoopConfig};
 use crate::error::{Result, SlungError};
 use crate::math::quat_from_euler;
+use crate::params::CableModel;
 use crate::params::PlantParams;
-use crate::plant::{state_name, Disturbance, Plant, ACT, QUAT, RATE, VEL};
+use crate::plant::{state_name, CableState, Disturbance, Plant, ACT, QUAT, RATE, VEL};
 use crate::reference::{Reference, ReferenceSpec};
 use crate::schedule::{LinearSchedule, Schedule};
 
@@ -301,13 +302,14 @@ impl InitialState {
                     ));
                 }
             }
-            x[ACT..].copy_from_slice(a);
+            x[ACT..ACT + n_act].copy_from_slice(a);
         }
         x[QUAT..QUAT + 4].copy_from_slice(&quat_from_euler(
             self.euler[0],
             self.euler[1],
             self.euler[2],
         ));
+        plant.sync(CableState::Taut, &mut x);
         Ok(x)
     }
 }
@@ -522,6 +524,13 @@ impl Config for RunConfig {
         }
         if self.initial.actuators.is_none() {
             self.plant.check_hover(&path.key("plant"))?;
+        }
+        if self.settings.stop_on_slack && self.plant.payload.cable == CableModel::Slack {
+            return Err(path.key("settings").key("stop_on_slack").error(
+                "True",
+                "False with plant.payload.cable = 'slack' (a slack cable is modelled, not an \
+                 error)",
+            ));
         }
         Ok(())
     }

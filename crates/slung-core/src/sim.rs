@@ -5,13 +5,15 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+use crate::cable::{Cable, CableEvent};
 use crate::config::Path;
 use crate::control::{ControlLaw, SampleInput, StageInput};
 use crate::error::{Result, SlungError};
 use crate::log::{Channel, FieldSpec, Log};
 use crate::math::euler_from_rotation;
 use crate::plant::{
-    actuator_labels, state_name, Plant, Rates, WrenchMemo, ACT, POS, RATE, SWING, SWING_RATE, VEL,
+    actuator_labels, state_name, CableState, Plant, Rates, WrenchMemo, ACT, POS, RATE, SWING,
+    SWING_RATE, VEL,
 };
 use crate::reference::Reference;
 use crate::rk4::Rk4;
@@ -24,7 +26,7 @@ pub enum RunStatus {
     Ok,
     /// A state became non-finite or left its bounds, or the swing reached its singularity.
     Diverged,
-    /// The cable tension went negative: the rigid-cable model was invalid from then on.
+    /// The tension of a rigid cable went negative: the model was invalid from then on.
     SlackCable,
     /// Stopped from outside (Ctrl-C, a progress callback).
     Interrupted,
@@ -55,7 +57,8 @@ pub struct Outcome {
     pub status: RunStatus,
     /// Why the run stopped early, if it did.
     pub failure: Option<SlungError>,
-    /// First time the cable tension was negative [s].
+    /// First time the cable tension was negative (a cable that can go slack: first went
+    /// slack) [s].
     pub slack_time: Option<f64>,
     /// Smallest cable tension seen at any step [N].
     pub min_tension: f64,
@@ -63,6 +66,8 @@ pub struct Outcome {
     pub steps: usize,
     /// The final state (plant, then controller states).
     pub final_state: Vec<f64>,
+    /// Where a cable that can go slack went slack and taut again, in order.
+    pub cable_events: Vec<CableEvent>,
 }
 
 /// The log fields the loop itself records.
@@ -82,10 +87,19 @@ struct PlantChannels {
     saturated: Channel,
     reference: Option<Channel>,
     wind: Option<Channel>,
+    cable: Option<CableChannels>,
+}
+
+/// What a cable that can go slack adds to the log.
+#[derive(Debug, Clone, Copy)]
+struct CableChannels {
+    taut: Channel,
+    payload_velocity: Channel,
+    payload_acceleration: Channel,
 }
 
 impl PlantChannels {
-    fn declare(log: &mut Log, n_rotors: usize, reference: bool, wind: bool) -> Self {
+    fn declare(log: &mut Log, n_rotors: usize, reference: bool, wind: bool, slack: bool) -> Self {
         let xyz = ["x", "y", "z"];
         let swing = ["theta_x", "theta_y"];
         let actuator_units = "rad (tilts), rad/s (rotor speeds)";
@@ -143,6 +157,23 @@ impl PlantChannels {
                 )
             }),
             wind: wind.then(|| vec3(log, "wind", "m/s", "wind velocity, world frame")),
+            cable: slack.then(|| CableChannels {
+                taut: log.declare(
+                    FieldSpec::new("cable_taut", &[], "flag", "whether the cable was taut").flags(),
+                ),
+                payload_velocity: vec3(
+                    log,
+                    "payload_velocity",
+                    "m/s",
+                    "payload velocity, world frame",
+                ),
+                payload_acceleration: vec3(
+                    log,
+                    "payload_acceleration",
+                    "m/s^2",
+                    "payload acceleration, world frame",
+                ),
+            }),
         }
     }
 }
@@ -178,6 +209,8 @@ pub struct Simulation {
     channels: PlantChannels,
     /// Bytes of the schedules the run holds (counted in its memory bound).
     schedule_bytes: usize,
+    /// The state of a cable that can go slack (None: a rigid cable).
+    cable: Option<Cable>,
 }
 
 impl Simulation {
@@ -218,6 +251,7 @@ impl Simulation {
             plant.n_rotors(),
             reference.is_some(),
             !wind.is_empty(),
+            plant.cable_can_go_slack(),
         );
         law.declare_log(&mut log);
         let n_act = plant.n_actuators();
@@ -234,7 +268,11 @@ impl Simulation {
         } else {
             WrenchMemo::new(n_act)
         };
+        let cable = plant
+            .cable_can_go_slack()
+            .then(|| Cable::new(x.len(), n_act));
         Ok(Simulation {
+            cable,
             steps: settings.steps(),
             control_every: settings.control_every(),
             exogenous: Exogenous { disturbance, wind },
@@ -365,14 +403,19 @@ impl Simulation {
             None if self.slack_time.is_some() => RunStatus::SlackCable,
             None => RunStatus::Ok,
         };
+        let (slack_time, cable_events) = match self.cable {
+            Some(cable) => (cable.first_slack(), cable.events),
+            None => (self.slack_time, Vec::new()),
+        };
         Outcome {
             log: self.log,
             status,
             failure: self.failure,
-            slack_time: self.slack_time,
+            slack_time,
             min_tension: self.min_tension,
             steps: self.step,
             final_state: self.x,
+            cable_events,
         }
     }
 
@@ -407,6 +450,7 @@ impl Simulation {
             min_tension,
             log,
             channels,
+            cable,
             ..
         } = self;
         let (plant, law, n_plant, steps) = (&*plant, &mut **law, *n_plant, *steps);
@@ -417,13 +461,21 @@ impl Simulation {
         let mut taken = 0;
         loop {
             let t = *step as f64 * dt;
+            let mut cable_state = cable.as_ref().map_or(CableState::Taut, |c| c.state);
             if *step == 0 {
-                if let Err(e) = check(settings, plant, law, t, x) {
+                if let Err(e) = check(settings, plant, law, t, x, cable_state) {
                     *failure = Some(e);
                 }
             }
             let dist = exogenous.at(t);
-            let rates = plant.rates_memo(x, &dist, memo);
+            let mut rates = plant.rates_in(cable_state, x, &dist, memo);
+            if let Some(c) = cable.as_mut().filter(|_| rates.tension < 0.0) {
+                // Only at the start of a run: within the run every event is located in
+                // the step where it happens.
+                c.go_slack(plant, t, x);
+                cable_state = CableState::Slack;
+                rates = plant.rates_in(cable_state, x, &dist, memo);
+            }
             let sampled = *step == *next_control;
             if sampled {
                 *next_control += *control_every;
@@ -468,6 +520,7 @@ impl Simulation {
                     u,
                     saturated,
                     wind: &dist.wind,
+                    taut: cable_state == CableState::Taut,
                 };
                 record(
                     log,
@@ -492,6 +545,9 @@ impl Simulation {
                 }
             };
             derivative(x, &rates, k1);
+            if cable.is_some() {
+                plant.cable_derivative(cable_state, x, &rates, k1);
+            }
             if has_states {
                 let (xp, xc) = x.split_at(n_plant);
                 let input = StageInput {
@@ -506,29 +562,40 @@ impl Simulation {
                     law.state_derivative(&input, &mut k1[n_plant..]);
                 }
             }
-            let law = &*law;
-            rk4.step(t, dt, x, k1, |ts, xs, dx| {
-                let d = exogenous.at(ts);
-                let r = plant.rates_memo(xs, &d, memo);
-                derivative(xs, &r, dx);
-                if has_states {
-                    let (xp, xc) = xs.split_at(n_plant);
-                    let input = StageInput {
-                        t: ts,
-                        x: xp,
-                        states: xc,
-                        rates: &r,
-                    };
-                    law.state_derivative(&input, &mut dx[n_plant..]);
+            let stage = Stage {
+                plant,
+                law: &*law,
+                exogenous,
+                plant_derivative: derivative,
+                has_states,
+                n_plant,
+            };
+            let t_end = (*step + 1) as f64 * dt;
+            match cable.as_mut() {
+                None => {
+                    rk4.step(t, dt, x, k1, |ts, xs, dx| {
+                        stage.derivative(memo, None, ts, xs, dx)
+                    });
+                    if inside {
+                        plant.normalise_quaternion(x);
+                    } else {
+                        plant.project(x);
+                    }
                 }
-            });
-            if inside {
-                plant.normalise_quaternion(x);
-            } else {
-                plant.project(x);
+                Some(c) => {
+                    let mut stage = |state, ts, xs: &[f64], dx: &mut [f64]| {
+                        stage.derivative(memo, Some(state), ts, xs, dx)
+                    };
+                    if let Err(e) = c.step(plant, exogenous, rk4, t, t_end, x, k1, &mut stage) {
+                        *failure = Some(e);
+                        *finished = true;
+                        return true;
+                    }
+                    cable_state = c.state;
+                }
             }
             *step += 1;
-            if let Err(e) = check(settings, plant, law, *step as f64 * dt, x) {
+            if let Err(e) = check(settings, plant, &*law, t_end, x, cable_state) {
                 *failure = Some(e);
                 *finished = true;
                 return true;
@@ -541,7 +608,54 @@ impl Simulation {
     }
 }
 
-/// Run-time checks of a state: finite, bounded, away from the swing singularity.
+/// What the derivative at an RK4 stage needs besides the state.
+struct Stage<'a, D> {
+    plant: &'a Plant,
+    law: &'a dyn ControlLaw,
+    exogenous: &'a Exogenous,
+    /// The plant-state derivative from the dynamics (with or without the limit gate).
+    plant_derivative: D,
+    has_states: bool,
+    n_plant: usize,
+}
+
+impl<D: Fn(&[f64], &Rates, &mut [f64])> Stage<'_, D> {
+    /// The whole derivative at (ts, xs); `cable`: the state of a cable that can go slack
+    /// (None: a rigid one; inlined, the rigid cable's stages are then exactly as without
+    /// the slack model).
+    #[inline(always)]
+    fn derivative(
+        &self,
+        memo: &mut WrenchMemo,
+        cable: Option<CableState>,
+        ts: f64,
+        xs: &[f64],
+        dx: &mut [f64],
+    ) {
+        let d = self.exogenous.at(ts);
+        let r = self
+            .plant
+            .rates_in(cable.unwrap_or(CableState::Taut), xs, &d, memo);
+        (self.plant_derivative)(xs, &r, dx);
+        if let Some(state) = cable {
+            self.plant.cable_derivative(state, xs, &r, dx);
+        }
+        if self.has_states {
+            let n_plant = self.n_plant;
+            let (xp, xc) = xs.split_at(n_plant);
+            let input = StageInput {
+                t: ts,
+                x: xp,
+                states: xc,
+                rates: &r,
+            };
+            self.law.state_derivative(&input, &mut dx[n_plant..]);
+        }
+    }
+}
+
+/// Run-time checks of a state: finite, bounded, away from the swing singularity (which
+/// only the taut cable's description has).
 #[inline(always)]
 fn check(
     settings: &SimSettings,
@@ -549,6 +663,7 @@ fn check(
     law: &dyn ControlLaw,
     t: f64,
     x: &[f64],
+    cable: CableState,
 ) -> Result<()> {
     // Every test in one expression without early exit (it vectorises); only a failing
     // state goes on to find what failed.
@@ -561,11 +676,11 @@ fn check(
     let healthy = x.iter().fold(true, |ok, v| ok & v.is_finite())
         & within(POS..POS + 3, settings.max_position)
         & within(RATE..RATE + 3, settings.max_body_rate)
-        & (head[SWING + 1].abs() <= settings.swing_limit);
+        & ((head[SWING + 1].abs() <= settings.swing_limit) | (cable == CableState::Slack));
     if healthy {
         Ok(())
     } else {
-        diagnose(settings, plant, law, t, x)
+        diagnose(settings, plant, law, t, x, cable)
     }
 }
 
@@ -578,6 +693,7 @@ fn diagnose(
     law: &dyn ControlLaw,
     t: f64,
     x: &[f64],
+    cable: CableState,
 ) -> Result<()> {
     let n_plant = plant.n_states();
     let name = |i: usize| {
@@ -601,7 +717,7 @@ fn diagnose(
             value: x[i],
         });
     }
-    if x[SWING + 1].abs() > settings.swing_limit {
+    if cable == CableState::Taut && x[SWING + 1].abs() > settings.swing_limit {
         return Err(SlungError::SwingSingularity {
             time: t,
             angle_deg: x[SWING + 1].to_degrees(),
@@ -618,6 +734,8 @@ struct Recorded<'a> {
     u: &'a [f64],
     saturated: &'a [bool],
     wind: &'a nalgebra::Vector3<f64>,
+    /// Whether the cable was taut.
+    taut: bool,
 }
 
 fn record(
@@ -639,7 +757,7 @@ fn record(
     log.put(c.swing_rate, &x[SWING_RATE..SWING_RATE + 2]);
     log.put(c.payload_position, plant.payload_position(x).as_slice());
     log.put(c.tension, &[s.rates.tension]);
-    log.put(c.actuators, &x[ACT..n_plant]);
+    log.put(c.actuators, &x[ACT..ACT + plant.n_actuators()]);
     log.put(c.u, s.u);
     log.put_iter(
         c.saturated,
@@ -650,6 +768,11 @@ fn record(
     }
     if let Some(channel) = c.wind {
         log.put(channel, s.wind.as_slice());
+    }
+    if let Some(cable) = c.cable {
+        log.put(cable.taut, &[if s.taut { 1.0 } else { 0.0 }]);
+        log.put(cable.payload_velocity, plant.payload_velocity(x).as_slice());
+        log.put(cable.payload_acceleration, s.rates.payload_accel.as_slice());
     }
     law.record(log, &x[n_plant..]);
     log.end_row();

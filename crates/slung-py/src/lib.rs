@@ -4,12 +4,16 @@ mod convert;
 mod errors;
 mod run;
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use slung_core::config::{read_at, schema as core_schema, to_value as core_to_value, Path};
 use slung_core::control::{AdaptiveConfig, MsscConfig};
 use slung_core::run_config::InitialState;
+use slung_core::schedule::LinearSchedule;
+use slung_core::turbulence::{ComponentFilter, Dryden, NOISE_PER_SAMPLE};
 use slung_core::{ControllerSpec, Disturbance, Plant, PlantParams, RunConfig, SimSettings};
 
 use convert::{field_info, to_python, to_value};
@@ -198,6 +202,100 @@ fn plant_derivative<'py>(
     Ok((PyArray1::from_vec(py, dx), extra))
 }
 
+/// Dryden turbulence about the wind `mean` [m/s] (world frame) with intensities `sigma`
+/// (u, v, w) [m/s], length scales `length_scale` [m] and airspeed `airspeed` [m/s],
+/// sampled every `step` [s]: one sample (x, y, z) [m/s] per row of `noise`, which holds 5
+/// standard normal draws per row (u, v, v, w, w; row 0 draws the stationary first state).
+#[pyfunction]
+fn dryden_wind<'py>(
+    py: Python<'py>,
+    noise: PyReadonlyArray2<'py, f64>,
+    mean: [f64; 3],
+    sigma: [f64; 3],
+    length_scale: [f64; 3],
+    airspeed: f64,
+    step: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    if noise.shape()[1] != NOISE_PER_SAMPLE {
+        return Err(errors::parameter(
+            py,
+            "noise",
+            &format!("an array of shape {:?}", noise.shape()),
+            "an array of shape (N, 5)",
+        ));
+    }
+    let dryden = Dryden {
+        mean,
+        sigma,
+        length_scale,
+        airspeed,
+        step,
+    };
+    let noise = noise.as_slice()?;
+    let rows = py.allow_threads(|| dryden.wind(noise));
+    Ok(PyArray2::from_vec2(
+        py,
+        &rows.iter().map(|r| r.to_vec()).collect::<Vec<_>>(),
+    )?)
+}
+
+/// The exact discrete filter of one Dryden component (`form`: "longitudinal" or
+/// "transverse") with intensity `sigma` [m/s], length scale `length` [m], airspeed
+/// `airspeed` [m/s] and step `step` [s]: `transition`, `noise_gain`, `initial_gain` (2x2)
+/// and `output` (2) of s_{k+1} = transition s_k + noise_gain n_k, y_k = output . s_k,
+/// s_0 = initial_gain n_0 (`dim` states used).
+#[pyfunction]
+fn dryden_filter(
+    py: Python<'_>,
+    form: &str,
+    sigma: f64,
+    length: f64,
+    airspeed: f64,
+    step: f64,
+) -> PyResult<PyObject> {
+    let f = match form {
+        "longitudinal" => ComponentFilter::longitudinal(sigma, length, airspeed, step),
+        "transverse" => ComponentFilter::transverse(sigma, length, airspeed, step),
+        _ => {
+            return Err(errors::parameter(
+                py,
+                "form",
+                &format!("'{form}'"),
+                "'longitudinal' or 'transverse'",
+            ))
+        }
+    };
+    let matrix =
+        |m: &nalgebra::Matrix2<f64>| vec![vec![m[(0, 0)], m[(0, 1)]], vec![m[(1, 0)], m[(1, 1)]]];
+    let out = PyDict::new(py);
+    out.set_item("dim", f.dim)?;
+    out.set_item("transition", matrix(&f.transition))?;
+    out.set_item("noise_gain", matrix(&f.noise_gain))?;
+    out.set_item("initial_gain", matrix(&f.initial_gain))?;
+    out.set_item("output", vec![f.output[0], f.output[1]])?;
+    Ok(out.into_any().unbind())
+}
+
+/// The wind schedule `wind` (a run configuration's `wind` block: times [s], rows (x, y, z)
+/// [m/s], linear in between, held at the ends) at the times `t` [s]: the values a run sees.
+#[pyfunction]
+fn wind_values<'py>(
+    py: Python<'py>,
+    wind: &Bound<'py, PyAny>,
+    t: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let schedule: LinearSchedule = read_block(py, wind, "wind")?;
+    schedule
+        .check_width(&Path::root().key("wind"), 3, "x, y, z [m/s]")
+        .map_err(|e| errors::to_py(py, e))?;
+    let t = t.as_slice()?;
+    let mut values = vec![0.0; 3 * t.len()];
+    for (&ti, w) in t.iter().zip(values.chunks_exact_mut(3)) {
+        schedule.fill(ti, w);
+    }
+    PyArray1::from_vec(py, values).reshape([t.len(), 3])
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Load numpy's C API now: loaded lazily, a pending Ctrl-C could fail it mid-run.
@@ -214,5 +312,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hover_speed, m)?)?;
     m.add_function(wrap_pyfunction!(initial_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant_derivative, m)?)?;
+    m.add_function(wrap_pyfunction!(dryden_wind, m)?)?;
+    m.add_function(wrap_pyfunction!(dryden_filter, m)?)?;
+    m.add_function(wrap_pyfunction!(wind_values, m)?)?;
     Ok(())
 }

@@ -35,7 +35,8 @@ pub fn build(
 
 /// An outcome as a dict: `fields` (name -> array), `schema` (name -> unit, labels, ...),
 /// `status`, `error` (the exception of a failure, not raised), `keyboard_interrupt`,
-/// `slack_time`, `min_tension`, `steps`, `final_state`.
+/// `slack_time`, `min_tension`, `steps`, `final_state`, `cable_events` (dicts of `time`,
+/// `taut`, `energy_lost`).
 pub fn outcome_dict(
     py: Python<'_>,
     outcome: Outcome,
@@ -54,6 +55,18 @@ pub fn outcome_dict(
     out.set_item("min_tension", outcome.min_tension)?;
     out.set_item("steps", outcome.steps)?;
     out.set_item("final_state", PyArray1::from_vec(py, outcome.final_state))?;
+    let events = outcome
+        .cable_events
+        .iter()
+        .map(|e| {
+            let d = PyDict::new(py);
+            d.set_item("time", e.time)?;
+            d.set_item("taut", e.taut)?;
+            d.set_item("energy_lost", e.energy_lost)?;
+            Ok(d)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    out.set_item("cable_events", events)?;
     Ok(out.into_any().unbind())
 }
 

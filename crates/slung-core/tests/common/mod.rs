@@ -24,7 +24,8 @@ pub fn row<'a>(out: &'a Outcome, name: &str, k: usize) -> &'a [f64] {
 
 /// The plant state at logged sample `k`, rebuilt from the log (attitude through the
 /// logged Euler angles: the quaternion may come back with the opposite sign, which is
-/// the same rotation).
+/// the same rotation; a cable that can go slack: the free payload from the logged
+/// payload position and velocity).
 pub fn state_at(plant: &Plant, out: &Outcome, k: usize) -> Vec<f64> {
     let mut x = vec![0.0; plant.n_states()];
     x[POS..POS + 3].copy_from_slice(row(out, "position", k));
@@ -34,7 +35,13 @@ pub fn state_at(plant: &Plant, out: &Outcome, k: usize) -> Vec<f64> {
     x[RATE..RATE + 3].copy_from_slice(row(out, "body_rate", k));
     x[SWING..SWING + 2].copy_from_slice(row(out, "swing", k));
     x[SWING_RATE..SWING_RATE + 2].copy_from_slice(row(out, "swing_rate", k));
-    x[ACT..].copy_from_slice(row(out, "actuators", k));
+    let n_act = plant.n_actuators();
+    x[ACT..ACT + n_act].copy_from_slice(row(out, "actuators", k));
+    if plant.cable_can_go_slack() {
+        let free = ACT + n_act;
+        x[free..free + 3].copy_from_slice(row(out, "payload_position", k));
+        x[free + 3..free + 6].copy_from_slice(row(out, "payload_velocity", k));
+    }
     x
 }
 
