@@ -5,16 +5,19 @@ principles, without reusing the core's formulas:
 
 * translation and swing: Lagrange's equations of vehicle (point mass M at p) and payload
   (point mass m at p + l r(theta)), q = (x, y, z, theta_x, theta_y), generalised forces by
-  virtual work (the world force R F_b - c_v v + F_dist acting at p; -c_theta theta' on the
-  angles), gravity through the potential. sympy forms M(q) and the right-hand side; numpy
-  solves M(q) q'' = rhs at each state;
+  virtual work (the world force R F_b - c_v (v - w) + F_dist acting at p; the payload's
+  quadratic drag F_L = -rho C_d A |v_L - w| (v_L - w) / 2 acting at p + l r(theta), with
+  v_L sympy's time derivative of that point; -c_theta theta' on the angles), gravity
+  through the potential. sympy forms M(q) and the right-hand side; numpy solves
+  M(q) q'' = rhs at each state;
 * the rotor wrench: R_i = Rz(2 pi i/n) Rx(alpha_i) Ry(beta_i) (sympy's active rotations),
   thrust k_f w_i^2 R_i e3 at O_i = Rz(2 pi i/n) [L, 0, 0], reaction torque
   -sigma_i k_c w_i^2 R_i e3 with sigma = +1, -1, ...;
 * attitude: Euler's equation I w' = tau_b - w x I w + tau_dist, and the quaternion
   kinematics q' = q (x) (0, w) / 2 with sympy's Quaternion algebra; R from sympy's
   Quaternion.to_rotation_matrix;
-* the cable tension T = -m r^T (p_L'' + g e3), p_L'' differentiated by sympy.
+* the cable tension from the payload's Newton law, T = -m r^T (p_L'' + g e3) + r^T F_L,
+  p_L'' differentiated by sympy.
 
 These are compared with ``slung._core.plant_derivative`` at many random states and random
 parameters: every component of the state derivative and the tension agree to 1e-9
@@ -46,6 +49,7 @@ def _derive_translation_and_swing():
     t = sp.Symbol("t")
     big_m, m, l, g, c_theta = sp.symbols("M m l g c_theta", positive=True)  # noqa: E741
     fx, fy, fz = sp.symbols("F_x F_y F_z")  # world force on the vehicle
+    lx, ly, lz = sp.symbols("L_x L_y L_z")  # the payload's drag, world frame
     names = ("x", "y", "z", "theta_x", "theta_y")
     q_t = [sp.Function(n)(t) for n in names]
     q_s = sp.symbols("x y z thx thy")
@@ -62,9 +66,11 @@ def _derive_translation_and_swing():
     potential = big_m * g * z + m * g * p_load[2]
     lagrangian = kinetic - potential
 
-    # Generalised forces by virtual work: F acts at p; damping on the swing angles.
+    # Generalised forces by virtual work: F acts at p, the payload's drag at p_load;
+    # damping on the swing angles.
     force = sp.Matrix([fx, fy, fz])
-    generalised = [force.dot(p.diff(qj)) for qj in q_t]
+    load_force = sp.Matrix([lx, ly, lz])
+    generalised = [force.dot(p.diff(qj)) + load_force.dot(p_load.diff(qj)) for qj in q_t]
     generalised[3] += -c_theta * thx.diff(t)
     generalised[4] += -c_theta * thy.diff(t)
 
@@ -87,12 +93,13 @@ def _derive_translation_and_swing():
 
     params = (big_m, m, l, g, c_theta)
     mass_fn = sp.lambdify((q_s, params), mass, "numpy", cse=True)
-    rhs_fn = sp.lambdify((q_s, qd_s, (fx, fy, fz), params), rhs, "numpy", cse=True)
+    rhs_fn = sp.lambdify((q_s, qd_s, (fx, fy, fz), (lx, ly, lz), params), rhs, "numpy", cse=True)
     accel_load = plain(p_load.diff(t, 2))
     accel_load_fn = sp.lambdify((q_s, qd_s, qdd_s, params), accel_load, "numpy", cse=True)
+    velocity_load_fn = sp.lambdify((q_s, qd_s, params), plain(v_load), "numpy", cse=True)
     r_fn = sp.lambdify((q_s,), plain(r), "numpy")
     jac_fn = sp.lambdify((q_s,), plain(r.jacobian([thx, thy])), "numpy")
-    return mass_fn, rhs_fn, accel_load_fn, r_fn, jac_fn
+    return mass_fn, rhs_fn, accel_load_fn, velocity_load_fn, r_fn, jac_fn
 
 
 def _derive_rotor():
@@ -138,12 +145,13 @@ def _derive_attitude():
 
 @pytest.fixture(scope="module")
 def model():
-    mass_fn, rhs_fn, accel_load_fn, r_fn, jac_fn = _derive_translation_and_swing()
+    mass_fn, rhs_fn, accel_load_fn, velocity_load_fn, r_fn, jac_fn = _derive_translation_and_swing()
     quat_rate_fn, rotation_fn, ang_accel_fn = _derive_attitude()
     return {
         "mass": mass_fn,
         "rhs": rhs_fn,
         "accel_load": accel_load_fn,
+        "velocity_load": velocity_load_fn,
         "r": r_fn,
         "cable_jacobian": jac_fn,
         "rotor": _derive_rotor(),
@@ -158,7 +166,7 @@ def _flat(a) -> np.ndarray:
     return np.asarray(a, dtype=float).reshape(-1)
 
 
-def reference(model, plant: dict, state: np.ndarray, u: np.ndarray, force, torque):
+def reference(model, plant: dict, state: np.ndarray, u: np.ndarray, force, torque, wind):
     """The state derivative and the tension from the symbolic model."""
     veh, pay = plant["vehicle"], plant["payload"]
     n = veh["n_rotors"]
@@ -182,18 +190,24 @@ def reference(model, plant: dict, state: np.ndarray, u: np.ndarray, force, torqu
     quat = state[QUAT : QUAT + 4]
     omega = state[RATE : RATE + 3]
     rotation = np.asarray(model["rotation"](quat), dtype=float)
-    world_force = rotation @ force_body - veh["drag"] * state[VEL : VEL + 3] + np.asarray(force)
+    wind = np.asarray(wind, dtype=float)
+    air = state[VEL : VEL + 3] - wind
+    world_force = rotation @ force_body - veh["drag"] * air + np.asarray(force)
 
     q = np.concatenate([state[POS : POS + 3], state[SWING : SWING + 2]])
     qd = np.concatenate([state[VEL : VEL + 3], state[SWING_RATE : SWING_RATE + 2]])
     params = (veh["mass"], pay["mass"], pay["length"], plant["gravity"], pay["damping"])
+    load_air = _flat(model["velocity_load"](q, qd, params)) - wind
+    drag = 0.5 * plant["air_density"] * pay["drag_area"]
+    load_force = -drag * np.linalg.norm(load_air) * load_air
     mass = np.asarray(model["mass"](q, params), dtype=float)
-    rhs = _flat(model["rhs"](q, qd, world_force, params))
+    rhs = _flat(model["rhs"](q, qd, world_force, load_force, params))
     qdd = np.linalg.solve(mass, rhs)
     accel_load = _flat(model["accel_load"](q, qd, qdd, params))
     r = _flat(model["r"](q))
     jac = np.asarray(model["cable_jacobian"](q), dtype=float)
-    tension = -pay["mass"] * r @ (accel_load + np.array([0.0, 0.0, plant["gravity"]]))
+    gravity = np.array([0.0, 0.0, plant["gravity"]])
+    tension = -pay["mass"] * r @ (accel_load + gravity) + r @ load_force
 
     dx = np.empty_like(state)
     dx[POS : POS + 3] = state[VEL : VEL + 3]
@@ -210,6 +224,7 @@ def reference(model, plant: dict, state: np.ndarray, u: np.ndarray, force, torqu
         "torque_body": torque_body,
         "payload_accel": accel_load,
         "world_force": world_force,
+        "load_force": load_force,
         "r": r,
         "cable_jacobian": jac,
         "swing_rate": qd[3:],
@@ -238,6 +253,8 @@ def random_case(rng: np.random.Generator):
             "mass": rng.uniform(0.1, 3.0),
             "length": rng.uniform(0.3, 3.0),
             "damping": rng.uniform(0.0, 0.5),
+            # Half the cases without drag (today's model), half with.
+            "drag_area": rng.choice([0.0, rng.uniform(0.0, 0.2)]),
         },
         "limits": {
             "tilt_max": tilt_max,
@@ -247,6 +264,7 @@ def random_case(rng: np.random.Generator):
             "omega_rate_max": 1e5,
         },
         "gravity": rng.uniform(9.0, 10.0),
+        "air_density": rng.uniform(0.5, 1.5),
     }
     quat = rng.normal(size=4)
     quat /= np.linalg.norm(quat)
@@ -265,7 +283,8 @@ def random_case(rng: np.random.Generator):
     u = np.concatenate([rng.uniform(-10.0, 10.0, 2 * n), rng.uniform(-1e5, 1e5, n)])
     force = list(rng.uniform(-30.0, 30.0, 3))
     torque = list(rng.uniform(-1.0, 1.0, 3))
-    return plant, state, u, force, torque
+    wind = list(rng.uniform(-12.0, 12.0, 3))
+    return plant, state, u, force, torque, wind
 
 
 BLOCKS = {
@@ -290,9 +309,9 @@ def cases(model):
     rng = np.random.default_rng(20240607)
     out = []
     for _ in range(N_STATES):
-        plant, state, u, force, torque = random_case(rng)
-        dx, extra = _core.plant_derivative(plant, state, u, force, torque)
-        want, want_extra = reference(model, plant, state, u, force, torque)
+        plant, state, u, force, torque, wind = random_case(rng)
+        dx, extra = _core.plant_derivative(plant, state, u, force, torque, wind)
+        want, want_extra = reference(model, plant, state, u, force, torque, wind)
         out.append((plant, state, u, force, torque, dx, extra, want, want_extra))
     return out
 
@@ -334,6 +353,8 @@ def test_the_cases_cover_the_stated_ranges(cases):
     # formula must hold for either sign.
     assert (tensions > 0).any() and (tensions < 0).any()
     assert {c[0]["vehicle"]["n_rotors"] for c in cases} >= {2, 3, 4, 6}
+    drags = np.array([np.linalg.norm(c[8]["load_force"]) for c in cases])
+    assert (drags == 0).sum() > 50 and (drags > 1.0).sum() > 50
 
 
 def test_newton_for_the_vehicle_alone_with_the_cable_force(cases):
@@ -355,6 +376,25 @@ def test_newton_for_the_vehicle_alone_with_the_cable_force(cases):
         )
         scale = np.abs(total).max() + big_m * g
         np.testing.assert_allclose(big_m * dx[VEL : VEL + 3], total, rtol=0, atol=1e-9 * scale)
+
+
+def test_newton_for_the_payload_with_its_drag(cases):
+    """m p_L'' = -m g e3 - T r + F_L + F_d: the cable pulls the payload with -T r, its
+    drag F_L acts on it alone, and the hinge damping's F_d (as above)."""
+    for plant, _s, _u, _f, _t, _dx, extra, _w, want in cases:
+        pay, g = plant["payload"], plant["gravity"]
+        jac = want["cable_jacobian"]
+        damping = -pay["damping"] * want["swing_rate"] / pay["length"]
+        f_d = jac @ np.linalg.solve(jac.T @ jac, damping)
+        total = (
+            -pay["mass"] * g * np.array([0.0, 0.0, 1.0])
+            - extra["tension"] * want["r"]
+            + want["load_force"]
+            + f_d
+        )
+        scale = np.abs(total).max() + pay["mass"] * g
+        got = pay["mass"] * np.asarray(extra["payload_accel"])
+        np.testing.assert_allclose(got, total, rtol=0, atol=1e-9 * scale)
 
 
 def test_initial_state_quaternion_is_zyx_euler(model):

@@ -301,8 +301,8 @@ def test_file_error_unknown_key(tmp_path):
     err = _error(tmp_path, 'colour = "red"\n' + BASE)
     assert "colour" in str(err) and "controllers" in str(err)
 
-    err = _error(tmp_path, BASE + "\n[wind]\nspeed = 3\n")
-    assert "wind" in str(err) and "disturbance" in str(err)
+    err = _error(tmp_path, BASE + "\n[weather]\nspeed = 3\n")
+    assert "weather" in str(err) and "disturbance" in str(err) and "wind" in str(err)
 
 
 def test_file_error_wrong_type(tmp_path):

@@ -88,6 +88,9 @@ EDGES: list[tuple[type, str, str, Any]] = [
         for v in ([1.0, 1.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0], [1.0, "a", 1.0], 1.0)
     ],
     *[(slung.Payload, "plant.payload", "damping", v) for v in (0.0, -0.1, math.nan)],
+    *[(slung.Payload, "plant.payload", "drag_area", v) for v in (0.0, 0.05, -0.01, math.inf, "0")],
+    *[(slung.Payload, "plant.payload", "cable", v) for v in ("rigid", "slack", "loose", 1, None)],
+    *[(slung.Plant, "plant", "air_density", v) for v in (0.0, 1.225, -1.0, math.nan)],
     *[(slung.Limits, "plant.limits", "omega_min", v) for v in (0.0, 1.0, -1.0)],
     *[(slung.Limits, "plant.limits", "tilt_max", v) for v in (0.0, 1.5707963267948966, 1.5, 1.6)],
     *[(slung.Settings, "settings", "duration", v) for v in (0.0, 0.002, -1.0, math.inf)],

@@ -25,13 +25,15 @@ from .errors import (
     TheoryWarning,
 )
 from .params import Initial, Limits, Payload, Plant, Settings, Vehicle, paper_initial
-from .result import Result, Status
+from .result import CableEvent, Result, Status
 from .schedules import Disturbance, Schedule, Waypoints
 from .schema import json_schema as schema
 from .sim import simulate
+from .wind import Wind
 
 __all__ = [
     "Adaptive",
+    "CableEvent",
     "Controller",
     "Disturbance",
     "DivergenceError",
@@ -55,6 +57,7 @@ __all__ = [
     "TheoryWarning",
     "Vehicle",
     "Waypoints",
+    "Wind",
     "__version__",
     "paper_controller",
     "paper_initial",

@@ -29,6 +29,7 @@ import numpy as np
 
 from .errors import ParameterError
 from .schedules import Disturbance, Schedule
+from .wind import Wind
 
 __all__ = [
     "DISTURBANCE_KINDS",
@@ -73,11 +74,13 @@ def _rng(seed: Any) -> np.random.Generator:
 @dataclass
 class Generated:
     """A generated disturbance: ``disturbance`` for :func:`slung.simulate`, its force
-    ``schedule`` [N] and ``draws``, a JSON-ready record of every number drawn."""
+    ``schedule`` [N], ``draws``, a JSON-ready record of every number drawn, and the run's
+    ``wind`` (a scenario's, seeded for the run; None: still air)."""
 
     disturbance: Disturbance
     schedule: Schedule | None
     draws: dict[str, Any] = field(default_factory=dict)
+    wind: Wind | None = None
 
 
 def constant(

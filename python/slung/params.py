@@ -61,17 +61,25 @@ class Vehicle:
 
 @dataclass
 class Payload:
-    """The slung payload: a point mass on a rigid massless cable at the centre of mass.
+    """The slung payload: a point mass on a massless, inextensible cable hinged at the
+    vehicle's centre of mass.
 
     Attributes:
         mass: payload mass m [kg].
         length: cable length l [m].
         damping: linear damping c_theta on both swing angles [N m s].
+        drag_area: drag area C_d A [m^2] of the payload's quadratic drag
+            ``-rho C_d A |v_L - w| (v_L - w) / 2`` (rho: ``Plant.air_density``, w the wind).
+        cable: ``"rigid"`` (always taut; a negative tension only flags the run
+            ``slack_cable``) or ``"slack"`` (the payload flies free while the cable would
+            push, and re-tensions it through an inelastic impulse; docs/model.md §4).
     """
 
     mass: float = default("plant.payload.mass")
     length: float = default("plant.payload.length")
     damping: float = default("plant.payload.damping")
+    drag_area: float = default("plant.payload.drag_area")
+    cable: str = default("plant.payload.cable")
 
     def __post_init__(self) -> None:
         check_fields(self, "plant.payload", _own_fields(self))
@@ -112,18 +120,20 @@ def _block(path: str, value: Any, cls: type) -> None:
 
 @dataclass
 class Plant:
-    """Everything physical: vehicle, payload, limits and gravity g [m/s^2] (along -z)."""
+    """Everything physical: vehicle, payload, limits, gravity g [m/s^2] (along -z) and
+    the air density rho [kg/m^3] of the payload's drag."""
 
     vehicle: Vehicle = field(default_factory=Vehicle)
     payload: Payload = field(default_factory=Payload)
     limits: Limits = field(default_factory=Limits)
     gravity: float = default("plant.gravity")
+    air_density: float = default("plant.air_density")
 
     def __post_init__(self) -> None:
         _block("plant.vehicle", self.vehicle, Vehicle)
         _block("plant.payload", self.payload, Payload)
         _block("plant.limits", self.limits, Limits)
-        check_fields(self, "plant", ["gravity"])
+        check_fields(self, "plant", ["gravity", "air_density"])
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -131,6 +141,7 @@ class Plant:
             "payload": self.payload.to_dict(),
             "limits": self.limits.to_dict(),
             "gravity": self.gravity,
+            "air_density": self.air_density,
         }
 
     @property

@@ -18,11 +18,23 @@ class Status(str, enum.Enum):
     DIVERGED = "diverged"
     """A state became non-finite or left its bounds, or the swing reached its singularity."""
     SLACK_CABLE = "slack_cable"
-    """The cable went slack: the rigid-cable model was invalid from then on."""
+    """The rigid cable's tension went negative: the model was invalid from then on (a
+    cable that can go slack, ``Payload(cable="slack")``, does so with status OK)."""
     INTERRUPTED = "interrupted"
     """Stopped from outside (a progress callback, Ctrl-C)."""
 
     __str__ = str.__str__
+
+
+@dataclass(frozen=True)
+class CableEvent:
+    """A change of a slack-capable cable's state: at ``time`` [s] the cable became taut
+    (``taut``) or slack; ``energy_lost`` [J] is the kinetic energy the re-tension impulse
+    took out (0 going slack)."""
+
+    time: float
+    taut: bool
+    energy_lost: float
 
 
 @dataclass
@@ -35,7 +47,10 @@ class Result:
     ``actuators``/``u``/``saturated`` (N, 3n); a run with a reference adds ``reference``
     (N, 3); the FT-MSSC adds ``sliding`` (N, 6, 3), ``z2d``, ``z3d``, ``w`` (N, 6),
     ``u_requested``, ``allocation_scale``, ``adaptive_gain`` (N, 6, 3) and
-    ``adaptive_switching_gain`` (N, 6). ``units`` gives each array's unit, ``labels`` the
+    ``adaptive_switching_gain`` (N, 6); a run with wind adds ``wind`` (N, 3); a cable that
+    can go slack adds ``cable_taut`` (N,) (flags), ``payload_velocity`` and
+    ``payload_acceleration`` (N, 3), and ``cable_events`` lists where it went slack and
+    taut again. ``units`` gives each array's unit, ``labels`` the
     names of its components (``x``, ``theta_y``, ``omega_3``, ``x_1``) and ``fields`` all
     that the core says of it.
     """
@@ -48,6 +63,7 @@ class Result:
     min_tension: float = float("nan")
     steps: int = 0
     final_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    cable_events: list[CableEvent] = field(default_factory=list)
 
     @classmethod
     def from_core(cls, raw: dict[str, Any]) -> Result:
@@ -61,6 +77,7 @@ class Result:
             min_tension=raw["min_tension"],
             steps=raw["steps"],
             final_state=raw["final_state"],
+            cable_events=[CableEvent(**e) for e in raw["cable_events"]],
         )
 
     def keeping(self, names: tuple[str, ...]) -> Result:
@@ -141,7 +158,14 @@ class Result:
         ]
         if self.error is not None:
             lines.append(f"failure: {self.error}")
-        if self.slack_time is not None:
+        if self.cable_events:
+            slack = sum(not e.taut for e in self.cable_events)
+            lost = sum(e.energy_lost for e in self.cable_events)
+            lines.append(
+                f"cable went slack {slack} time(s), first at t = {self.slack_time:.4f} s; "
+                f"re-tensions took out {lost:.3f} J"
+            )
+        elif self.slack_time is not None:
             lines.append(f"cable slack from t = {self.slack_time:.4f} s")
         return "\n".join(lines)
 

@@ -35,6 +35,7 @@ from .result import Result
 from .schedules import Waypoints
 from .schema import FIELDS, show
 from .sim import simulate
+from .wind import INTENSITIES, Wind
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -121,6 +122,8 @@ class Scenario:
         initial: the initial state.
         settings: integration and logging settings (``duration`` is the run length).
         disturbance: what disturbance to apply (generated per seed).
+        wind: the wind (None: still air); a turbulent one draws its turbulence from the
+            run's seed.
         legs: segments of the reference for metrics (default: one per waypoint).
         amplitude: scale on the disturbance (1 = the paper's).
         seed: the seed of the reference run (random disturbances only).
@@ -146,6 +149,7 @@ class Scenario:
     controller_overrides: dict[str, Any] = field(default_factory=dict)
     adaptive_overrides: dict[str, Any] = field(default_factory=dict)
     metrics: MetricsSpec = field(default_factory=MetricsSpec)
+    wind: Wind | None = None
 
     def __post_init__(self) -> None:
         self.controllers = tuple(self.controllers)
@@ -154,8 +158,8 @@ class Scenario:
 
     @property
     def random(self) -> bool:
-        """Whether the scenario's disturbance depends on the seed."""
-        return self.disturbance.random
+        """Whether the scenario's disturbance or wind depends on the seed."""
+        return self.disturbance.random or (self.wind is not None and self.wind.random)
 
     @property
     def last_waypoint_time(self) -> float:
@@ -170,13 +174,21 @@ class Scenario:
     def generate_disturbance(
         self, seed: int | None = None, amplitude: float | None = None
     ) -> Generated:
-        """The disturbance of the run with ``seed`` (default: the scenario's seed)."""
-        return self.disturbance.generate(
-            self.seed if seed is None else seed,
+        """The disturbance and wind of the run with ``seed`` (default: the scenario's
+        seed)."""
+        seed = self.seed if seed is None else seed
+        generated = self.disturbance.generate(
+            seed,
             mass=self.plant.vehicle.mass,
             horizon=self.settings.duration,
             amplitude=self.amplitude if amplitude is None else amplitude,
         )
+        if self.wind is None:
+            return generated
+        if self.wind.random and seed is None:
+            raise _param_error("seed", seed, "an integer >= 0 (the wind is turbulent)")
+        wind = self.wind.with_seed(seed) if seed is not None else self.wind
+        return replace(generated, wind=wind, draws={**generated.draws, "wind": wind.draws()})
 
     def controller(self, name: str | Controller) -> Controller:
         """The controller ``name`` (a preset) with this scenario's overrides applied."""
@@ -230,6 +242,7 @@ class Scenario:
             "initial": self.initial,
             "settings": settings or self.settings,
             "disturbance": generated.disturbance,
+            "wind": generated.wind,
         }
 
     def _simulate(
@@ -257,6 +270,7 @@ class Scenario:
             "initial": self.initial.to_dict(),
             "settings": self.settings.to_dict(),
             "disturbance": self.disturbance.to_dict(),
+            "wind": None if self.wind is None else self.wind.to_dict(),
             "metrics": self.metrics.to_dict(),
             "legs": [
                 {"start": g.start, "end": g.end, "origin": list(g.origin), "target": list(g.target)}
@@ -363,7 +377,7 @@ _TOP = {
     ),
 }
 _RUN_BLOCKS = ("reference", "initial", "settings", "plant", "controller")
-_SECTIONS = (*_RUN_BLOCKS, "disturbance", "metrics")
+_SECTIONS = (*_RUN_BLOCKS, "disturbance", "wind", "metrics")
 _DISTURBANCE = {
     "kind": _choice(*DISTURBANCE_KINDS),
     "scale": _Field("numbers", "3 numbers >= 0 [m/s^2]", lambda v: all(x >= 0 for x in v), 3),
@@ -386,6 +400,27 @@ _DISTURBANCE_KEYS = {
     "pulses": ("kind", "rate", "duration", "magnitude", "start", "end"),
     "table": ("kind", "times", "values", "quantity"),
 }
+_VELOCITY = _Field("numbers", "3 numbers (x, y, z) [m/s]", lambda v: all(map(math.isfinite, v)), 3)
+_WIND = {
+    "kind": _choice("constant", "gust", "dryden"),
+    "mean": _VELOCITY,
+    "amplitude": _VELOCITY,
+    "start": _Field("number", "a finite time [s]", math.isfinite),
+    "duration": _pos("s"),
+    "sigma": _Field(
+        "numbers", "3 numbers >= 0 (sigma_u, sigma_v, sigma_w) [m/s]", lambda v: min(v) >= 0, 3
+    ),
+    "intensity": _choice(*INTENSITIES),
+    "length_scale": _Field("numbers", "3 numbers > 0 (L_u, L_v, L_w) [m]", lambda v: min(v) > 0, 3),
+    "altitude": _Field("number", "a finite altitude [m]", math.isfinite),
+    "airspeed": _pos("m/s"),
+}
+_WIND_KEYS = {
+    "constant": ("kind", "mean"),
+    "gust": ("kind", "amplitude", "start", "duration"),
+    "dryden": ("kind", "mean", "sigma", "intensity", "length_scale", "altitude", "airspeed"),
+}
+_WIND_REQUIRED = {"constant": ("mean",), "gust": ("amplitude", "duration"), "dryden": ()}
 _METRICS = {
     "settling_threshold": _Field("number", "a number in (0, 1)", lambda v: 0 < v < 1),
     "position_band": _pos("m"),
@@ -520,6 +555,34 @@ def _disturbance(r: _Reader, data: dict[str, Any]) -> DisturbanceSpec:
     return r.build("disturbance", lambda: DisturbanceSpec(**dist))  # type: ignore[no-any-return]
 
 
+def _wind(r: _Reader, data: dict[str, Any]) -> Wind | None:
+    """The ``[wind]`` table: a wind model (its seed is the scenario's), or None."""
+    if "wind" not in data:
+        return None
+    wind = r.section(r.table(data["wind"], "wind"), "wind", _WIND)
+    if "kind" not in wind:
+        raise r.error("wind.kind", None, _WIND["kind"].expected, "missing key wind.kind")
+    kind = wind.pop("kind")
+    for key in wind:
+        if key not in _WIND_KEYS[kind]:
+            raise r.error(
+                f"wind.{key}",
+                wind[key],
+                "one of the keys " + ", ".join(_WIND_KEYS[kind]),
+                f"key wind.{key} does not apply to kind = {kind!r}",
+            )
+    for key in _WIND_REQUIRED[kind]:
+        if key not in wind:
+            raise r.error(
+                f"wind.{key}", None, _WIND[key].expected, f"missing key wind.{key} ({kind!r})"
+            )
+    if kind == "constant":
+        return r.build("wind", lambda: Wind.constant(wind["mean"]))  # type: ignore[no-any-return]
+    if kind == "gust":
+        return r.build("wind", lambda: Wind.gust(**{"start": 0.0, **wind}))  # type: ignore[no-any-return]
+    return r.build("wind", lambda: Wind.dryden(**wind))  # type: ignore[no-any-return]
+
+
 def _controller_config(name: str, overrides: dict[str, Any], adaptive: dict[str, Any]) -> Any:
     """The ``controller`` block of controller preset ``name`` with the file's overrides."""
     with warnings.catch_warnings():
@@ -588,6 +651,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scen
     top = r.section(r.table(data, "the top level"), "", _TOP, _SECTIONS)
     controllers = top.get("controllers", ("robust", "adaptive"))
     disturbance = _disturbance(r, data)
+    wind = _wind(r, data)
     metrics = MetricsSpec(**r.section(data.get("metrics", {}), "metrics", _METRICS))
     run = _run_blocks(r, data, controllers)
     reference = {k: v for k, v in run["reference"].items() if k != "kind"}
@@ -608,12 +672,13 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scen
         settings=Settings(**run["settings"]),
         disturbance=disturbance,
         amplitude=top.get("amplitude", 1.0),
-        seed=top.get("seed", 0 if disturbance.random else None),
+        seed=top.get("seed", 0 if disturbance.random or (wind and wind.random) else None),
         controllers=controllers,
         plant=_plant(run["plant"]),
         controller_overrides=overrides,
         adaptive_overrides=adaptive,
         metrics=metrics,
+        wind=wind,
     )
 
 
@@ -623,7 +688,10 @@ def load_scenario(path: str | Path) -> Scenario:
     The file's tables: top-level ``name``, ``description``, ``seed``, ``amplitude``,
     ``controllers``; ``[reference]`` (required: ``times``, ``positions``; optional
     ``attitudes``), ``[initial]``, ``[settings]``, ``[disturbance]`` (``kind`` = none,
-    constant, pulses or table, and that kind's keys), ``[metrics]``, ``[plant]``
+    constant, pulses or table, and that kind's keys), ``[wind]`` (``kind`` = constant
+    (``mean``), gust (``amplitude``, ``start``, ``duration``) or dryden (``mean``,
+    ``sigma`` or ``intensity``, ``length_scale``, ``altitude``, ``airspeed``), seeded by
+    the scenario's ``seed``; see :class:`slung.Wind`), ``[metrics]``, ``[plant]``
     (``gravity``; ``[plant.vehicle]``, ``[plant.payload]``, ``[plant.limits]``) and
     ``[controller]`` (overrides of the presets; ``[controller.adaptive]``). Every key of
     ``[reference]``, ``[initial]``, ``[settings]``, ``[plant]`` and ``[controller]`` is a

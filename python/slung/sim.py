@@ -13,6 +13,7 @@ from .params import Initial, Plant, Settings
 from .progress import ProgressBar
 from .result import Result, Status
 from .schedules import Disturbance, Waypoints
+from .wind import Wind
 
 Control = Union[Controller, OpenLoop, None]
 ReferenceLike = Union[Waypoints, Sequence[float], None]
@@ -45,6 +46,7 @@ def run_config(
     initial: Initial | None = None,
     settings: Settings | None = None,
     disturbance: Disturbance | None = None,
+    wind: Wind | None = None,
 ) -> dict[str, Any]:
     """The run configuration (plain data, in the namespace of the scenario files) that the
     Rust core checks and runs. Arguments as for :func:`simulate`."""
@@ -59,6 +61,7 @@ def run_config(
         ("initial", initial, Initial),
         ("settings", settings, Settings),
         ("disturbance", disturbance, Disturbance),
+        ("wind", wind, Wind),
     ):
         if value is not None:
             _expect(name, value, cls)
@@ -67,14 +70,18 @@ def run_config(
         raise parameter_error(
             "reference", None, "slung.Waypoints or a position (x, y, z) for the closed loop"
         )
-    return {
+    settings = settings or Settings()
+    config = {
         "plant": plant.to_dict(),
-        "settings": (settings or Settings()).to_dict(),
+        "settings": settings.to_dict(),
         "initial": (initial or Initial()).to_dict(),
         "disturbance": (disturbance or Disturbance()).to_dict(),
         "reference": None if waypoints is None else waypoints.to_dict(),
         "controller": (control or OpenLoop()).config(),
     }
+    if wind is not None:
+        config["wind"] = wind.schedule(settings.duration)
+    return config
 
 
 def finish(raw: dict[str, Any], raise_on_failure: bool, stacklevel: int = 3) -> Result:
@@ -107,6 +114,7 @@ def simulate(
     initial: Initial | None = None,
     settings: Settings | None = None,
     disturbance: Disturbance | None = None,
+    wind: Wind | None = None,
     progress: bool | Callable[[int, int], Any] = False,
     raise_on_failure: bool = True,
 ) -> Result:
@@ -122,6 +130,9 @@ def simulate(
         initial: the initial state (default: at rest at the origin, level, at trim).
         settings: step, duration, control period, log stride.
         disturbance: force [N] / torque [N m] schedules on the vehicle.
+        wind: a :class:`Wind` (the air's velocity; default still air): the vehicle's
+            drag and the payload's act on the velocities relative to it. The result then
+            logs ``wind`` (N, 3) [m/s]. The controller does not know it.
         progress: True for a progress bar on stderr, or a callable ``(done, total)`` that
             may return False to stop the run.
         raise_on_failure: raise a :class:`SimulationError` (with the partial ``result``)
@@ -129,8 +140,10 @@ def simulate(
             ``"diverged"`` instead.
 
     Returns:
-        A :class:`Result` of named numpy arrays. A run whose cable went slack is returned
-        with status ``"slack_cable"`` and a :class:`SlackCableWarning`.
+        A :class:`Result` of named numpy arrays. A run whose rigid cable went slack is
+        returned with status ``"slack_cable"`` and a :class:`SlackCableWarning`; a cable
+        that can go slack (``Payload(cable="slack")``) does so with status ``"ok"``
+        (``result.cable_taut``, ``result.cable_events``).
 
     Raises:
         ParameterError: an argument or parameter is invalid (nothing ran).
@@ -144,6 +157,7 @@ def simulate(
         initial=initial,
         settings=settings,
         disturbance=disturbance,
+        wind=wind,
     )
     if progress is True:
         with ProgressBar("simulating") as bar:
