@@ -128,11 +128,13 @@ def test_usage_errors():
 
 
 def test_a_fifth_file_is_shipped_listed_and_run_by_name(five, capsys):
-    assert shipped() == (*PAPER, "hop")
+    names = shipped()
+    # The paper's four first, then the others (hop among them) by name.
+    assert names[:4] == PAPER and "hop" in names and list(names[4:]) == sorted(names[4:])
     assert main(["scenarios"]) == 0
     listing = capsys.readouterr().out.splitlines()
-    assert [line.split()[0] for line in listing] == [*PAPER, "hop"]
-    assert listing[-1].split()[1] == str(five / "hop.toml")
+    assert [line.split()[0] for line in listing] == list(names)
+    assert listing[names.index("hop")].split()[1] == str(five / "hop.toml")
 
     assert main(["run", "hop", "--controller", "robust"]) == 0
     text = capsys.readouterr().out

@@ -340,8 +340,9 @@ def evaluate(job: Job, result: Result, generated: Generated) -> RunRecord:
         slack_time_s=result.slack_time,
         settling_s=_claims_arrival(sc, position, legs),
         arrival_time_s=arrival_abs,
-        overshoot_pct=max(float(position[a]["Overshoot"]) for a in moving),
-        undershoot_pct=max(float(position[a]["Undershoot"]) for a in moving),
+        # A scenario that only holds its position has no step to overshoot.
+        overshoot_pct=max((float(position[a]["Overshoot"]) for a in moving), default=math.nan),
+        undershoot_pct=max((float(position[a]["Undershoot"]) for a in moving), default=math.nan),
         peak_swing_deg=max(swing_deg.max),
         swing_signed_mean_deg=np.degrees(swing.mean(axis=0)).tolist() if k else nan2,
         swing_last_2s_deg=(
