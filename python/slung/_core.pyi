@@ -128,7 +128,8 @@ def validate_config(config: Mapping[str, Any], source: str | None = None) -> dic
 
 def defaults() -> dict[str, Any]:
     """The default parameters of every configuration block, as plain dicts: ``plant``
-    (``vehicle``, ``payload``, ``limits``, ``gravity`` [m/s^2]), ``settings``,
+    (``vehicle``, ``payload``, ``limits``, ``gravity`` [m/s^2], ``air_density``
+    [kg/m^3]), ``settings``,
     ``initial``, ``controller`` (the FT-MSSC's fields), ``adaptive`` and
     ``nominal_hover_speed`` (the paper's 29,700 rpm in rad/s)."""
 

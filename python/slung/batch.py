@@ -74,7 +74,8 @@ def simulate_batch(
     Args:
         runs: one mapping per run with the keyword arguments of :func:`slung.simulate`
             (``plant``, ``control``, ``reference``, ``initial``, ``settings``,
-            ``disturbance``). Use ``Settings(log_every=...)`` to keep only a decimated log.
+            ``disturbance``, ``wind``). Use ``Settings(log_every=...)`` to keep only a
+            decimated log.
         threads: worker threads, >= 1 (default: one per core).
         progress: show a progress bar (the batch runs in chunks so that it moves).
         chunk_size: runs per call into Rust, >= 1 (default: four per thread).
@@ -130,8 +131,9 @@ def simulate_batch(
 @dataclass
 class Job:
     """One run: ``scenario`` with ``controller`` (a preset name or a Controller), the
-    disturbance ``seed`` (None: the scenario's), optional ``settings`` and ``amplitude``
-    overrides; ``label`` names it in reports; ``keep`` keeps its Result for figures."""
+    disturbance's and wind's ``seed`` (None: the scenario's), optional ``settings`` and
+    ``amplitude`` overrides; ``label`` names it in reports; ``keep`` keeps its Result for
+    figures."""
 
     scenario: Scenario
     controller: str | Controller

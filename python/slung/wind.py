@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -105,6 +105,14 @@ def _finite(v: Any) -> Any:
     return np.isfinite(v)
 
 
+def _positive(x: float) -> bool:
+    return x > 0
+
+
+def _any(x: float) -> bool:
+    return True
+
+
 @dataclass(frozen=True)
 class Wind:
     """A wind model; build one with :meth:`constant`, :meth:`gust` or :meth:`dryden` and
@@ -139,18 +147,13 @@ class Wind:
     @classmethod
     def constant(cls, velocity: Sequence[float]) -> Wind:
         """A constant wind ``velocity`` (x, y, z) [m/s], world frame."""
-        return cls("constant", mean=_vector("wind.mean", velocity, "finite [m/s]", _finite))
+        return cls("constant", mean=velocity)  # type: ignore[arg-type]
 
     @classmethod
     def gust(cls, amplitude: Sequence[float], start: float, duration: float) -> Wind:
         """A (1 - cos) gust peaking at ``amplitude`` (x, y, z) [m/s] half-way through
         ``[start, start + duration]`` [s]; still air before and after."""
-        return cls(
-            "gust",
-            amplitude=_vector("wind.amplitude", amplitude, "finite [m/s]", _finite),
-            start=_number("wind.start", start, "a finite time [s]", lambda x: True),
-            duration=_number("wind.duration", duration, "a duration > 0 [s]", lambda x: x > 0),
-        )
+        return cls("gust", amplitude=amplitude, start=start, duration=duration)  # type: ignore[arg-type]
 
     @classmethod
     def dryden(
@@ -175,32 +178,54 @@ class Wind:
         the spatial scales to time (frozen turbulence); default |mean|, at least
         :data:`AIRSPEED_FLOOR`. ``seed``: see the module's draw order.
         """
-        if sigma is not None and intensity is not None:
-            raise parameter_error(
-                "wind.intensity", intensity, "None when wind.sigma is given (one or the other)"
-            )
-        if intensity is not None and intensity not in INTENSITIES:
-            raise parameter_error("wind.intensity", intensity, "light, moderate or severe")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise parameter_error("wind.seed", seed, "an integer >= 0")
         return cls(
             "dryden",
-            mean=_vector("wind.mean", mean, "finite [m/s]", _finite),
-            sigma=None
-            if sigma is None
-            else _vector("wind.sigma", sigma, ">= 0 [m/s]", lambda v: np.isfinite(v) & (v >= 0)),
-            intensity=None if sigma is not None else (intensity or "moderate"),
-            length_scale=None
-            if length_scale is None
-            else _vector(
-                "wind.length_scale", length_scale, "> 0 [m]", lambda v: np.isfinite(v) & (v > 0)
-            ),
-            altitude=_number("wind.altitude", altitude, "a finite altitude [m]", lambda x: True),
-            airspeed=None
-            if airspeed is None
-            else _number("wind.airspeed", airspeed, "a speed > 0 [m/s]", lambda x: x > 0),
-            seed=int(seed),
+            mean=mean,  # type: ignore[arg-type]
+            sigma=sigma,  # type: ignore[arg-type]
+            intensity=intensity,
+            length_scale=length_scale,  # type: ignore[arg-type]
+            altitude=altitude,
+            airspeed=airspeed,
+            seed=seed,
         )
+
+    def __post_init__(self) -> None:
+        """Checks every field (whichever way the wind was made) and normalises it."""
+        if self.kind not in ("constant", "gust", "dryden"):
+            raise parameter_error("wind.kind", self.kind, "constant, gust or dryden")
+
+        def put(name: str, value: Any) -> None:
+            object.__setattr__(self, name, value)
+
+        finite = "finite [m/s]"
+        put("mean", _vector("wind.mean", self.mean, finite, _finite))
+        put("amplitude", _vector("wind.amplitude", self.amplitude, finite, _finite))
+        put("start", _number("wind.start", self.start, "a finite time [s]", _any))
+        put("duration", _number("wind.duration", self.duration, "a duration > 0 [s]", _positive))
+        if self.sigma is not None:
+            if self.intensity is not None:
+                raise parameter_error(
+                    "wind.intensity", self.intensity, "None when wind.sigma is given"
+                )
+            rule = ">= 0 [m/s]"
+            put("sigma", _vector("wind.sigma", self.sigma, rule, lambda v: _finite(v) & (v >= 0)))
+        elif self.kind == "dryden":
+            put("intensity", self.intensity or "moderate")
+        if self.intensity is not None and self.intensity not in INTENSITIES:
+            raise parameter_error("wind.intensity", self.intensity, "light, moderate or severe")
+        if self.length_scale is not None:
+            length = _vector(
+                "wind.length_scale", self.length_scale, "> 0 [m]", lambda v: _finite(v) & (v > 0)
+            )
+            put("length_scale", length)
+        put("altitude", _number("wind.altitude", self.altitude, "a finite altitude [m]", _any))
+        if self.airspeed is not None:
+            rule = "a speed > 0 [m/s], or None"
+            put("airspeed", _number("wind.airspeed", self.airspeed, rule, _positive))
+        seed = self.seed
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise parameter_error("wind.seed", seed, "an integer >= 0")
+        put("seed", int(seed))
 
     @property
     def random(self) -> bool:
@@ -209,17 +234,7 @@ class Wind:
 
     def with_seed(self, seed: int) -> Wind:
         """This wind with another seed (a scenario's runs draw their own turbulence)."""
-        if not self.random:
-            return self
-        return Wind.dryden(
-            self.mean,
-            sigma=self.sigma,
-            intensity=self.intensity,
-            length_scale=self.length_scale,
-            altitude=self.altitude,
-            airspeed=self.airspeed,
-            seed=seed,
-        )
+        return replace(self, seed=seed) if self.random else self
 
     def turbulence(
         self,
@@ -305,7 +320,3 @@ class Wind:
         if self.airspeed is not None:
             d["airspeed"] = self.airspeed
         return d
-
-    def __post_init__(self) -> None:
-        if self.kind not in ("constant", "gust", "dryden"):
-            raise parameter_error("wind.kind", self.kind, "constant, gust or dryden")
