@@ -30,15 +30,17 @@ from .errors import (
     TheoryWarning,
 )
 from .params import Initial, Limits, Payload, Plant, Settings, Vehicle, paper_initial
-from .result import Result, Status
+from .result import CableEvent, Result, Status
 from .schedules import Disturbance, Schedule, Waypoints
 from .schema import json_schema as schema
 from .sim import simulate
 from .store import load
 from .sweeps import sweep
+from .wind import Wind
 
 __all__ = [
     "Adaptive",
+    "CableEvent",
     "Controller",
     "Disturbance",
     "DivergenceError",
@@ -62,6 +64,7 @@ __all__ = [
     "TheoryWarning",
     "Vehicle",
     "Waypoints",
+    "Wind",
     "__version__",
     "load",
     "paper_controller",

@@ -15,6 +15,7 @@ from .params import Initial, Plant, Settings
 from .progress import ProgressBar
 from .result import Result, Status
 from .schedules import Disturbance, Waypoints
+from .wind import Wind
 
 Control = Union[Controller, OpenLoop, None]
 ReferenceLike = Union[Waypoints, Sequence[float], None]
@@ -47,6 +48,7 @@ def run_config(
     initial: Initial | None = None,
     settings: Settings | None = None,
     disturbance: Disturbance | None = None,
+    wind: Wind | None = None,
 ) -> dict[str, Any]:
     """The run configuration (plain data, in the namespace of the scenario files) that the
     Rust core checks and runs. Arguments as for :func:`simulate`."""
@@ -61,6 +63,7 @@ def run_config(
         ("initial", initial, Initial),
         ("settings", settings, Settings),
         ("disturbance", disturbance, Disturbance),
+        ("wind", wind, Wind),
     ):
         if value is not None:
             _expect(name, value, cls)
@@ -69,14 +72,18 @@ def run_config(
         raise parameter_error(
             "reference", None, "slung.Waypoints or a position (x, y, z) for the closed loop"
         )
-    return {
+    settings = settings or Settings()
+    config = {
         "plant": plant.to_dict(),
-        "settings": (settings or Settings()).to_dict(),
+        "settings": settings.to_dict(),
         "initial": (initial or Initial()).to_dict(),
         "disturbance": (disturbance or Disturbance()).to_dict(),
         "reference": None if waypoints is None else waypoints.to_dict(),
         "controller": (control or OpenLoop()).config(),
     }
+    if wind is not None:
+        config["wind"] = wind.schedule(settings.duration)
+    return config
 
 
 def finish(
@@ -121,6 +128,7 @@ def simulate(
     initial: Initial | None = None,
     settings: Settings | None = None,
     disturbance: Disturbance | None = None,
+    wind: Wind | None = None,
     progress: bool | Callable[[int, int], Any] = False,
     raise_on_failure: bool = True,
     channels: Sequence[str] | None = None,
@@ -139,6 +147,9 @@ def simulate(
         initial: the initial state (default: at rest at the origin, level, at trim).
         settings: step, duration, control period, log stride.
         disturbance: force [N] / torque [N m] schedules on the vehicle.
+        wind: a :class:`Wind` (the air's velocity; default still air): the vehicle's
+            drag and the payload's act on the velocities relative to it. The result then
+            logs ``wind`` (N, 3) [m/s]. The controller does not know it.
         progress: True for a progress bar on stderr, or a callable ``(done, total)`` that
             may return False to stop the run.
         raise_on_failure: raise a :class:`SimulationError` (with the partial ``result``)
@@ -156,8 +167,10 @@ def simulate(
 
     Returns:
         A :class:`Result` of named numpy arrays (with ``output``: backed by the file, its
-        arrays h5py datasets read when sliced). A run whose cable went slack is returned
-        with status ``"slack_cable"`` and a :class:`SlackCableWarning`.
+        arrays h5py datasets read when sliced). A run whose rigid cable went slack is
+        returned with status ``"slack_cable"`` and a :class:`SlackCableWarning`; a cable
+        that can go slack (``Payload(cable="slack")``) does so with status ``"ok"``
+        (``result.cable_taut``, ``result.cable_events``).
 
     Raises:
         ParameterError: an argument or parameter is invalid (nothing ran).
@@ -175,6 +188,7 @@ def simulate(
         initial=initial,
         settings=settings,
         disturbance=disturbance,
+        wind=wind,
     )
     if not (progress is None or isinstance(progress, bool) or callable(progress)):
         raise parameter_error("progress", progress, "True, False or a callable (done, total)")

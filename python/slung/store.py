@@ -23,6 +23,7 @@ configuration.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Callable, Iterator, Mapping
@@ -35,7 +36,7 @@ from . import _core, errors
 from ._optional import need
 from .errors import parameter_error
 from .output import OutputDir, OutputError, safe_name
-from .result import BLOCK_ROWS, Result, Status
+from .result import BLOCK_ROWS, CableEvent, Result, Status
 
 __all__ = ["CHUNK_STEPS", "FORMAT", "load", "output_file", "save", "stream"]
 
@@ -153,6 +154,7 @@ class H5Writer:
         attrs["failure"] = _json(result.failure)
         attrs["final_state"] = np.asarray(result.final_state, dtype=float)
         attrs["status"] = str(result.status)
+        attrs["cable_events"] = _json([dataclasses.asdict(e) for e in result.cable_events])
 
 
 class H5Arrays(Mapping[str, Any]):
@@ -201,6 +203,7 @@ def _outcome(meta: Mapping[str, Any]) -> dict[str, Any]:
         "min_tension": float(meta["min_tension"]),
         "steps": int(meta["steps"]),
         "final_state": np.asarray(meta["final_state"], dtype=float),
+        "cable_events": [CableEvent(**e) for e in json.loads(_text(meta["cable_events"]))],
     }
 
 
@@ -268,6 +271,7 @@ def _write_npz(result: Result, temp: Path) -> None:
         "slack_time": math.nan if result.slack_time is None else float(result.slack_time),
         "failure": result.failure,
         "config": result.config,
+        "cable_events": _json([dataclasses.asdict(e) for e in result.cable_events]),
     }
     entries: dict[str, Any] = {name: np.asarray(values) for name, values in result.arrays.items()}
     entries["__slung__"] = np.array(_json(meta))
