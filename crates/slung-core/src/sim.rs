@@ -204,7 +204,7 @@ impl Simulation {
             controller,
         } = config;
         let plant = Plant::new(plant)?;
-        let reference = reference.map(|r| r.build());
+        let reference = reference.map(|r| r.build()).transpose()?;
         let mut law = match law {
             Some(law) => law,
             None => controller.build(&plant, reference.clone())?,

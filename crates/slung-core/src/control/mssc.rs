@@ -12,7 +12,7 @@ use crate::error::{Result, SlungError};
 use crate::log::{Channel, FieldSpec, Log};
 use crate::math::log_so3;
 use crate::plant::{actuator_labels, Plant, Rates, ACT, POS, RATE, VEL};
-use crate::reference::Reference;
+use crate::reference::{Reference, ReferenceSample};
 use crate::rotors::{TiltTrig, WrenchJacobian};
 
 /// x, y, z, roll, pitch, yaw.
@@ -21,6 +21,8 @@ const CHANNEL_NAMES: [&str; CHANNELS] = ["x", "y", "z", "roll", "pitch", "yaw"];
 /// Adaptive states: one lambda per channel and level, then one switching gain per channel.
 const LAMBDAS: usize = 3 * CHANNELS;
 const ADAPTIVE_STATES: usize = LAMBDAS + CHANNELS;
+/// Washout states (x, y) of the swing feedback, after the adaptive ones.
+const WASHOUT_STATES: usize = 2;
 
 /// What one control sample produced.
 #[derive(Debug, Clone, Default)]
@@ -29,6 +31,11 @@ pub struct ControlSample {
     /// Feed-forward part f of z3' = f + B U (6 values).
     pub drift: Vector6<f64>,
     pub allocation: super::Allocation,
+    /// The swing feedback added to z2d of x and y [m/s].
+    pub swing_feedback: [f64; 2],
+    /// Its input before the gain and the washout: the payload's offset direction minus
+    /// the quasi-static one (docs/control.md §7).
+    pub swing_input: [f64; 2],
 }
 
 /// One actuator's state bounds, rate limit and preferred state.
@@ -63,6 +70,7 @@ pub struct Mssc {
     vehicle_mass: f64,
     total_mass: f64,
     cable_length: f64,
+    gravity: f64,
     /// Control period of the latest sample [s] (0 before the first): bounds the approach
     /// of the adaptive gains to their caps (see `state_derivative`).
     hold: f64,
@@ -80,6 +88,7 @@ struct MsscChannels {
     allocation_scale: Channel,
     adaptive_gain: Channel,
     adaptive_switching_gain: Channel,
+    swing_feedback: Channel,
 }
 
 impl Mssc {
@@ -143,14 +152,21 @@ impl Mssc {
             vehicle_mass: plant.params.vehicle.mass,
             total_mass: plant.total_mass(),
             cable_length: plant.params.payload.length,
+            gravity: plant.params.gravity,
             hold: 0.0,
             channels: MsscChannels::default(),
             config,
         })
     }
 
-    /// Number of controller states integrated with the plant (adaptive gains).
+    /// Number of controller states integrated with the plant: the adaptive gains, then
+    /// the swing feedback's washout states.
     pub fn n_states(&self) -> usize {
+        self.washout_offset() + if self.has_washout() { WASHOUT_STATES } else { 0 }
+    }
+
+    /// Where the washout states start (after the adaptive gains, if any).
+    fn washout_offset(&self) -> usize {
         if self.config.adaptive.is_some() {
             ADAPTIVE_STATES
         } else {
@@ -158,9 +174,16 @@ impl Mssc {
         }
     }
 
+    fn has_washout(&self) -> bool {
+        self.config.swing_washout > 0.0
+    }
+
     /// Names of the controller states, for error messages.
     pub fn state_name(&self, i: usize) -> String {
-        if i < LAMBDAS {
+        let washout = self.washout_offset();
+        if i >= washout {
+            format!("swing_washout[{}]", CHANNEL_NAMES[i - washout])
+        } else if i < LAMBDAS {
             format!("adaptive_gain[{}][{}]", i / 3, i % 3)
         } else {
             format!("adaptive_switching_gain[{}]", i - LAMBDAS)
@@ -198,8 +221,9 @@ impl Mssc {
         }
     }
 
-    /// The six chains at state x (errors of docs/spec.md §5: translation z = (p - p_ref, v, a),
-    /// rotation z = (log(R_ref^T R), w, w')). `states` are the controller's own states.
+    /// The six chains at state x (errors of docs/spec.md §5 with the reference's
+    /// derivatives: translation z = (p - p_ref, v - v_ref, a - a_ref), rotation
+    /// z = (log(R_ref^T R), w - w_ref, w' - w'_ref)). `states` are the controller's own states.
     pub fn chains(
         &self,
         t: f64,
@@ -207,32 +231,98 @@ impl Mssc {
         rates: &Rates,
         states: &[f64],
     ) -> [ChainOutput; CHANNELS] {
-        self.chains_with(t, x, rates, states, true)
+        let reference = self.reference.sample(t);
+        let swing = self.swing_input(rates, &reference);
+        self.chains_with(&reference, swing, x, rates, states, true)
     }
 
-    /// `chains`, with the commanded rates w only when `with_w`.
+    /// The swing feedback's input (docs/control.md §7): the payload's horizontal offset
+    /// direction r_x,y minus the one of a payload hanging still under the reference's
+    /// acceleration a_ref, along (-a_x, -a_y, -(g + a_z)), about -l a_ref/g in offset.
+    #[inline]
+    fn swing_input(&self, rates: &Rates, reference: &ReferenceSample) -> [f64; 2] {
+        let a = reference.acceleration;
+        let norm = Vector3::new(a.x, a.y, self.gravity + a.z)
+            .norm()
+            .max(f64::MIN_POSITIVE);
+        // `0.0 - a/n` rather than `-a/n`: a step's zero acceleration gives +0, and
+        // `r - (+0)` is r to the bit (`r - (-0)` would turn a hanging payload's -0 into +0).
+        std::array::from_fn(|c| rates.cable[c] - (0.0 - a[c] / norm))
+    }
+
+    /// The swing feedback added to z2d of x and y [m/s]: k_s l times its input, less the
+    /// washout states (which follow the input with time constant tau) when there is one.
+    #[inline]
+    fn swing_feedback(&self, input: [f64; 2], states: &[f64]) -> [f64; 2] {
+        let gain = self.config.swing_gain * self.cable_length;
+        let washout = self.washout_offset();
+        std::array::from_fn(|c| {
+            if self.has_washout() {
+                (input[c] - states[washout + c]) * gain
+            } else {
+                input[c] * gain
+            }
+        })
+    }
+
+    /// The reference's body rate and its derivative in the body frame: the heading's
+    /// rate about the world vertical, w_ref = psi' R^T e3 (zero, to the bit, when the
+    /// heading is still).
+    #[inline]
+    fn reference_spin(
+        reference: &ReferenceSample,
+        rates: &Rates,
+        omega: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        if reference.yaw_rate == 0.0 && reference.yaw_acceleration == 0.0 {
+            return (Vector3::zeros(), Vector3::zeros());
+        }
+        let up = rates.rotation.transpose() * Vector3::z();
+        let spin = up * reference.yaw_rate;
+        (spin, up * reference.yaw_acceleration - omega.cross(&spin))
+    }
+
+    /// `chains` at a sampled reference and swing input, with the commanded rates w only
+    /// when `with_w`.
     fn chains_with(
         &self,
-        t: f64,
+        reference: &ReferenceSample,
+        swing: [f64; 2],
         x: &[f64],
         rates: &Rates,
         states: &[f64],
         with_w: bool,
     ) -> [ChainOutput; CHANNELS] {
-        let reference = self.reference.sample(t);
-        let (p_ref, r_ref) = (reference.position, reference.attitude);
-        let attitude_error = log_so3(&(r_ref.transpose() * rates.rotation));
+        let (p_ref, v_ref, a_ref) = (
+            reference.position,
+            reference.velocity,
+            reference.acceleration,
+        );
+        let attitude_error = log_so3(&(reference.attitude.transpose() * rates.rotation));
+        let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
+        let (spin, spin_rate) = Self::reference_spin(reference, rates, &omega);
         // Swing feedback (docs/spec.md §5): the vehicle moves toward the payload's horizontal offset.
-        let offset = rates.cable * (self.config.swing_gain * self.cable_length);
+        let offset = self.swing_feedback(swing, states);
         let inputs: [ChainInput; CHANNELS] = std::array::from_fn(|c| {
             let (z, z2d_offset) = if c < 3 {
                 (
-                    [x[POS + c] - p_ref[c], x[VEL + c], rates.accel[c]],
+                    [
+                        x[POS + c] - p_ref[c],
+                        x[VEL + c] - v_ref[c],
+                        rates.accel[c] - a_ref[c],
+                    ],
                     if c < 2 { offset[c] } else { 0.0 },
                 )
             } else {
                 let a = c - 3;
-                ([attitude_error[a], x[RATE + a], rates.ang_accel[a]], 0.0)
+                (
+                    [
+                        attitude_error[a],
+                        x[RATE + a] - spin[a],
+                        rates.ang_accel[a] - spin_rate[a],
+                    ],
+                    0.0,
+                )
             };
             ChainInput {
                 z,
@@ -251,7 +341,7 @@ impl Mssc {
     }
 
     /// Derivatives of the adaptive gains (paper eqs 60, 69, 74 with the specification's leakage and
-    /// cap), written into `out[..n_states()]`.
+    /// cap) and of the washout states, written into `out[..n_states()]`.
     pub fn state_derivative(
         &self,
         t: f64,
@@ -260,9 +350,26 @@ impl Mssc {
         states: &[f64],
         out: &mut [f64],
     ) {
+        if self.config.adaptive.is_none() && !self.has_washout() {
+            return;
+        }
+        let reference = self.reference.sample(t);
+        let swing = self.swing_input(rates, &reference);
         if self.config.adaptive.is_some() {
-            let chains = self.chains_with(t, x, rates, states, false);
+            let chains = self.chains_with(&reference, swing, x, rates, states, false);
             self.adaptation_rates(&chains, states, out);
+        }
+        self.washout_rates(swing, states, out);
+    }
+
+    /// The washout states' derivatives, (input - state)/tau: a first-order lag whose
+    /// difference from the input is the high-passed input.
+    fn washout_rates(&self, input: [f64; 2], states: &[f64], out: &mut [f64]) {
+        if self.has_washout() {
+            let w = self.washout_offset();
+            for c in 0..WASHOUT_STATES {
+                out[w + c] = (input[c] - states[w + c]) / self.config.swing_washout;
+            }
         }
     }
 
@@ -358,7 +465,9 @@ impl Mssc {
             None => plant.rotors.wrench_jacobian(act, &mut self.jacobian),
         }
         self.hold = hold;
-        let chains = self.chains(t, x, rates, states);
+        let reference = self.reference.sample(t);
+        let swing = self.swing_input(rates, &reference);
+        let chains = self.chains_with(&reference, swing, x, rates, states, true);
 
         let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
         let r = rates.rotation;
@@ -386,7 +495,15 @@ impl Mssc {
         let drift = Vector6::new(
             drift_t[0], drift_t[1], drift_t[2], drift_r[0], drift_r[1], drift_r[2],
         );
-        let demand: [f64; 6] = std::array::from_fn(|c| chains[c].w - drift[c]);
+        // The reference's jerk is fed forward (z3 = a - a_ref, so z3' = jerk - j_ref); as
+        // `w - (f - j_ref)`, a step's zero jerk leaves every bit as it was.
+        let demand: [f64; 6] = std::array::from_fn(|c| {
+            if c < 3 {
+                chains[c].w - (drift[c] - reference.jerk[c])
+            } else {
+                chains[c].w - drift[c]
+            }
+        });
         pull_and_limits(
             &mut self.pull,
             &mut self.lower,
@@ -406,6 +523,8 @@ impl Mssc {
         );
         self.last.chains = chains;
         self.last.drift = drift;
+        self.last.swing_input = swing;
+        self.last.swing_feedback = self.swing_feedback(swing, states);
         &self.last
     }
 
@@ -492,6 +611,15 @@ impl ControlLaw for Mssc {
                 )
                 .labels(per_channel),
             ),
+            swing_feedback: log.declare(
+                FieldSpec::new(
+                    "swing_feedback",
+                    &[2],
+                    "m/s",
+                    "swing feedback added to the velocity virtual control of x and y",
+                )
+                .labels(["x", "y"]),
+            ),
         };
     }
 
@@ -517,13 +645,14 @@ impl ControlLaw for Mssc {
         log.put_iter(c.w, s.chains.iter().map(|c| c.w));
         log.put(c.u_requested, &s.allocation.requested);
         log.put(c.allocation_scale, &s.allocation.scale);
-        if states.is_empty() {
+        if self.config.adaptive.is_none() {
             log.put(c.adaptive_gain, &[0.0; LAMBDAS]);
             log.put(c.adaptive_switching_gain, &[0.0; CHANNELS]);
         } else {
             log.put(c.adaptive_gain, &states[..LAMBDAS]);
-            log.put(c.adaptive_switching_gain, &states[LAMBDAS..]);
+            log.put(c.adaptive_switching_gain, &states[LAMBDAS..ADAPTIVE_STATES]);
         }
+        log.put(c.swing_feedback, &s.swing_feedback);
     }
 
     fn state_derivative(&self, input: &StageInput<'_>, out: &mut [f64]) {
@@ -531,7 +660,8 @@ impl ControlLaw for Mssc {
     }
 
     fn state_derivative_at_sample(&self, input: &StageInput<'_>, out: &mut [f64]) {
-        self.adaptation_rates(&self.last.chains, input.states, out)
+        self.adaptation_rates(&self.last.chains, input.states, out);
+        self.washout_rates(self.last.swing_input, input.states, out);
     }
 
     fn uses_tilt_trig(&self) -> bool {

@@ -164,6 +164,9 @@ pub struct MsscConfig {
     pub a_max: f64,
     /// Payload-offset feedback at the velocity level k_s [1/s]; 0 = off.
     pub swing_gain: f64,
+    /// Time constant tau of the washout (high-pass) filter on the swing feedback's
+    /// input [s]; 0 = no washout.
+    pub swing_washout: f64,
     /// Null-space pull toward the preferred actuator state K_n [1/s].
     pub null_space_gain: f64,
     pub mass_model: MassModel,
@@ -185,6 +188,7 @@ impl Default for MsscConfig {
             v_max: 1.0,
             a_max: 1.5,
             swing_gain: 2.0,
+            swing_washout: 0.0,
             null_space_gain: 1.0,
             mass_model: MassModel::CableAware,
             adaptive: None,
@@ -276,6 +280,16 @@ impl Config for MsscConfig {
                 "payload-offset feedback k_s at the velocity level; 0: off",
             ),
             &mut self.swing_gain,
+        )?;
+        v.number(
+            &Field::new(
+                "swing_washout",
+                R::NON_NEGATIVE,
+                "s",
+                "time constant of a washout on the swing feedback, so that a steady payload \
+                 offset does not move the vehicle; 0: off",
+            ),
+            &mut self.swing_washout,
         )?;
         v.number(
             &Field::new(
