@@ -28,7 +28,9 @@ from .params import Initial, Limits, Payload, Plant, Settings, Vehicle, paper_in
 from .result import Result, Status
 from .schedules import Disturbance, Schedule, Waypoints
 from .schema import json_schema as schema
+from .shaping import Mode, Shaper
 from .sim import simulate
+from .trajectory import Trajectory
 
 __all__ = [
     "Adaptive",
@@ -38,6 +40,7 @@ __all__ = [
     "Interrupted",
     "Initial",
     "Limits",
+    "Mode",
     "OpenLoop",
     "ParameterError",
     "Payload",
@@ -45,6 +48,7 @@ __all__ = [
     "Result",
     "Schedule",
     "Settings",
+    "Shaper",
     "SimulationError",
     "SimulationInterrupted",
     "SlackCableError",
@@ -53,6 +57,7 @@ __all__ = [
     "Status",
     "SwingSingularityError",
     "TheoryWarning",
+    "Trajectory",
     "Vehicle",
     "Waypoints",
     "__version__",

@@ -31,8 +31,10 @@ __all__ = [
     "hover_speed",
     "initial_state",
     "plant_derivative",
+    "reference_samples",
     "run_statuses",
     "schema",
+    "shaper_impulses",
     "simulate",
     "simulate_batch",
     "validate_config",
@@ -175,6 +177,20 @@ def plant_derivative(
     Raises:
         slung.errors.ParameterError: invalid plant, or an argument of the wrong length.
     """
+
+def shaper_impulses(shaper: Mapping[str, Any]) -> tuple[list[float], list[float]]:
+    """The impulses of an input shaper (a ``shaper`` table: ``method``, ``frequency``
+    [rad/s], ``damping``, ``vibration``): their times [s] (the first 0) and amplitudes
+    (positive, summing to 1). Raises ``ParameterError`` for an invalid table."""
+
+def reference_samples(
+    reference: Mapping[str, Any], times: npt.NDArray[np.float64]
+) -> dict[str, npt.NDArray[np.float64]]:
+    """A reference (a ``reference`` block with its ``kind``) evaluated at ``times`` [s]
+    (a contiguous 1-D float64 array): ``position`` [m], ``velocity`` [m/s],
+    ``acceleration`` [m/s^2], ``jerk`` [m/s^3], ``snap`` [m/s^4] (N, 3) and ``yaw``
+    [rad], ``yaw_rate`` [rad/s], ``yaw_acceleration`` [rad/s^2] (N,). Raises
+    ``ParameterError`` for an invalid block."""
 
 @final
 class Run:

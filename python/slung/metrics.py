@@ -14,6 +14,7 @@ import numpy as np
 
 __all__ = [
     "STEP_INFO_KEYS",
+    "delivery_time",
     "min_value",
     "saturation_fraction",
     "step_info",
@@ -294,6 +295,63 @@ def swing_stats(t, theta_x, theta_y, *, t_arrive=None) -> dict:
         "rms": np.sqrt(np.mean(a**2, axis=1)).tolist(),
         "residual": residual,
     }
+
+
+def delivery_time(
+    t,
+    position,
+    swing,
+    origin,
+    target,
+    *,
+    settling_threshold: float = 0.02,
+    position_band: float = 0.02,
+    swing_band_deg: float = 1.0,
+) -> float:
+    """When a delivery is done: the first sample time from which, to the end of the
+    record, every axis stays within its band of the target and the payload is still.
+
+    An axis that moves must stay within ``settling_threshold`` times its step
+    ``|target - origin|`` of the target (2 %); one that does not, within
+    ``position_band`` [m]. "Still" is ``max(|θx|, |θy|) < swing_band_deg`` [deg]. The
+    vehicle arriving is not enough: the payload must have stopped swinging too.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Sample times [s], strictly increasing.
+    position : array_like, shape (N, 3)
+        Vehicle position [m].
+    swing : array_like, shape (N, 2)
+        Swing angles (θx, θy) [rad].
+    origin, target : array_like, shape (3,)
+        Where the move starts and ends [m].
+
+    Returns
+    -------
+    float
+        The delivery time [s]; NaN if the last sample is not yet delivered.
+    """
+    t = _vector("t", t, min_len=2)
+    p = np.asarray(position, dtype=float)
+    theta = np.asarray(swing, dtype=float)
+    if p.shape != (t.size, 3) or theta.shape != (t.size, 2):
+        raise ValueError(
+            f"position must be ({t.size}, 3) and swing ({t.size}, 2), got {p.shape} and "
+            f"{theta.shape}"
+        )
+    start = np.asarray(origin, dtype=float)
+    end = np.asarray(target, dtype=float)
+    step = np.abs(end - start)
+    band = np.where(step > 0, settling_threshold * step, position_band)
+    inside = (np.abs(p - end) <= band).all(axis=1)
+    inside &= np.degrees(np.abs(theta)).max(axis=1) < swing_band_deg
+    outside = np.flatnonzero(~inside)
+    if outside.size == 0:
+        return float(t[0])
+    if outside[-1] == t.size - 1:
+        return float("nan")
+    return float(t[outside[-1] + 1])
 
 
 def tracking_rms(t, y, y_ref) -> float:

@@ -20,6 +20,7 @@ from .evaluation import AXES, LOST_ERROR_M, lookup
 from .metrics import STEP_INFO_KEYS
 from .paper import PAPER_SIM, PAPER_TABLE2, PAPER_TABLE3
 from .scenarios import Scenario
+from .schedules import Waypoints
 
 if TYPE_CHECKING:
     from .report import Reproduction
@@ -148,6 +149,8 @@ def _intro(rep: Reproduction) -> list[str]:
 def _describe(name: str, sc: Scenario) -> str:
     """What one of the paper's scenarios does, in a few words with its numbers."""
     d = sc.disturbance
+    if not isinstance(sc.reference, Waypoints):
+        return f"({sc.reference.kind} reference)"
     times = sc.reference.times
     if d.kind == "constant":
         terms = ", ".join(f"{s:g}u{i + 1}" for i, s in enumerate(d.scale))

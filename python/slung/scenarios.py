@@ -34,7 +34,8 @@ from .params import Initial, Limits, Payload, Plant, Settings, Vehicle
 from .result import Result
 from .schedules import Waypoints
 from .schema import FIELDS, show
-from .sim import simulate
+from .sim import Reference, simulate
+from .trajectory import Trajectory
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -98,10 +99,17 @@ class MetricsSpec:
         }
 
 
-def legs_from_reference(reference: Waypoints, initial: Initial, duration: float) -> tuple[Leg, ...]:
-    """One leg per waypoint: waypoint i holds from its time to the next one's (or the end)."""
-    legs = []
+def legs_from_reference(
+    reference: Reference, initial: Initial, duration: float
+) -> tuple[Leg, ...]:
+    """One leg per waypoint: waypoint i holds from its time to the next one's (or the end).
+    A smooth trajectory is one leg over the whole run, from the initial position to where
+    the reference is at the end (its last point, once it has ended)."""
     origin = tuple(initial.position)
+    if isinstance(reference, Trajectory):
+        target = reference.final_position(duration)
+        return (Leg(0.0, duration, origin, target),)  # type: ignore[arg-type]
+    legs = []
     for i, (t0, target) in enumerate(zip(reference.times, reference.positions)):
         t1 = reference.times[i + 1] if i + 1 < len(reference.times) else duration
         start = 0.0 if i == 0 else t0
@@ -117,7 +125,7 @@ class Scenario:
     Attributes:
         name: short name (a preset's name, or the file's).
         description: one line on what it is.
-        reference: the waypoints.
+        reference: the waypoints, or a smooth :class:`slung.Trajectory`.
         initial: the initial state.
         settings: integration and logging settings (``duration`` is the run length).
         disturbance: what disturbance to apply (generated per seed).
@@ -134,7 +142,7 @@ class Scenario:
 
     name: str
     description: str
-    reference: Waypoints
+    reference: Reference
     initial: Initial = field(default_factory=lambda: Initial(euler=PAPER_EULER))
     settings: Settings = field(default_factory=lambda: Settings(duration=20.0))
     disturbance: DisturbanceSpec = field(default_factory=DisturbanceSpec)
@@ -540,16 +548,19 @@ def _run_blocks(r: _Reader, data: dict[str, Any], controllers: Sequence[str]) ->
         raise r.error(
             "reference",
             None,
-            "a [reference] table with times and positions",
+            "a [reference] table (waypoints: times and positions; or a kind of trajectory)",
             "missing table [reference]",
         )
-    reference = blocks["reference"]
-    for key in ("times", "positions"):
+    reference = {"kind": "waypoints", **blocks["reference"]}
+    kind = reference["kind"]
+    required = {"waypoints": ("times", "positions"), "min_jerk": ("times", "positions")}
+    required["min_snap"] = required["min_jerk"]
+    for key in required.get(kind, ()) if isinstance(kind, str) else ():
         if key not in reference:
             raise r.error(
                 f"reference.{key}",
                 None,
-                f"reference.{key}: {FIELDS[f'reference.{key}@waypoints']['expected']}",
+                f"reference.{key}: {FIELDS[f'reference.{key}@{kind}']['expected']}",
                 f"missing key reference.{key}",
             )
     initial = {"euler": list(PAPER_EULER), **blocks["initial"]}
@@ -560,7 +571,7 @@ def _run_blocks(r: _Reader, data: dict[str, Any], controllers: Sequence[str]) ->
         "plant": blocks["plant"],
         "settings": settings,
         "initial": initial,
-        "reference": {"kind": "waypoints", **reference},
+        "reference": reference,
     }
     every_override = {"kind": "mssc", **overrides, "adaptive": adaptive}
     checked: dict[str, Any] = {}
@@ -590,9 +601,16 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scen
     disturbance = _disturbance(r, data)
     metrics = MetricsSpec(**r.section(data.get("metrics", {}), "metrics", _METRICS))
     run = _run_blocks(r, data, controllers)
-    reference = {k: v for k, v in run["reference"].items() if k != "kind"}
-    # Level attitudes by default, one per waypoint (docs/spec.md §6).
-    reference["attitudes"] = reference["attitudes"] or [[0.0, 0.0, 0.0]] * len(reference["times"])
+    reference: Reference
+    if run["reference"]["kind"] == "waypoints":
+        waypoints = {k: v for k, v in run["reference"].items() if k != "kind"}
+        # Level attitudes by default, one per waypoint (docs/spec.md §6).
+        waypoints["attitudes"] = waypoints["attitudes"] or [[0.0, 0.0, 0.0]] * len(
+            waypoints["times"]
+        )
+        reference = Waypoints(**waypoints)
+    else:
+        reference = r.build("reference", lambda: Trajectory.from_dict(run["reference"]))
     overrides = dict(run["controller_overrides"])
     for key in ("q", "k", "nu"):
         if key in overrides:
@@ -603,7 +621,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scen
     return Scenario(
         name=top.get("name", Path(source).stem),
         description=top.get("description", ""),
-        reference=Waypoints(**reference),
+        reference=reference,
         initial=Initial(**run["initial"]),
         settings=Settings(**run["settings"]),
         disturbance=disturbance,
@@ -621,8 +639,13 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read a scenario file (TOML). Errors name the file, the key and the allowed values.
 
     The file's tables: top-level ``name``, ``description``, ``seed``, ``amplitude``,
-    ``controllers``; ``[reference]`` (required: ``times``, ``positions``; optional
-    ``attitudes``), ``[initial]``, ``[settings]``, ``[disturbance]`` (``kind`` = none,
+    ``controllers``; ``[reference]`` (``kind`` = ``"waypoints"``, the default, with
+    ``times``, ``positions`` and optional ``attitudes``; or a smooth trajectory:
+    ``"min_jerk"``, ``"min_snap"`` (``times``, ``positions``, optional ``yaws``),
+    ``"circle"``, ``"figure_eight"`` (``center``, ``radius``, ``period``, ``yaw``,
+    ``ramp``, ``phase``, ``start_time``) or ``"profile"`` (``start``, ``target``,
+    ``v_max``, ``a_max``, ``j_max``, ``start_time``, ``yaw``), the polynomial ones and the
+    profile with an optional ``[reference.shaper]``), ``[initial]``, ``[settings]``, ``[disturbance]`` (``kind`` = none,
     constant, pulses or table, and that kind's keys), ``[metrics]``, ``[plant]``
     (``gravity``; ``[plant.vehicle]``, ``[plant.payload]``, ``[plant.limits]``) and
     ``[controller]`` (overrides of the presets; ``[controller.adaptive]``). Every key of

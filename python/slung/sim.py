@@ -13,9 +13,11 @@ from .params import Initial, Plant, Settings
 from .progress import ProgressBar
 from .result import Result, Status
 from .schedules import Disturbance, Waypoints
+from .trajectory import Trajectory
 
 Control = Union[Controller, OpenLoop, None]
-ReferenceLike = Union[Waypoints, Sequence[float], None]
+Reference = Union[Waypoints, Trajectory]
+ReferenceLike = Union[Waypoints, Trajectory, Sequence[float], None]
 
 
 def _expect(name: str, value: Any, cls: type, hint: str = "") -> None:
@@ -23,9 +25,10 @@ def _expect(name: str, value: Any, cls: type, hint: str = "") -> None:
         raise parameter_error(name, value, f"a slung.{cls.__name__}{hint}")
 
 
-def _reference(reference: ReferenceLike) -> Waypoints | None:
-    """The reference: waypoints, or a plain position (x, y, z) held from t = 0 on."""
-    if reference is None or isinstance(reference, Waypoints):
+def _reference(reference: ReferenceLike) -> Reference | None:
+    """The reference: waypoints, a trajectory, or a plain position (x, y, z) held from
+    t = 0 on."""
+    if reference is None or isinstance(reference, (Waypoints, Trajectory)):
         return reference
     if isinstance(reference, (list, tuple)) or hasattr(reference, "__array__"):
         try:
@@ -33,7 +36,9 @@ def _reference(reference: ReferenceLike) -> Waypoints | None:
         except Exception:
             pass
     raise parameter_error(
-        "reference", reference, "slung.Waypoints, or a position (x, y, z) [m] to hold"
+        "reference",
+        reference,
+        "slung.Waypoints, a slung.Trajectory, or a position (x, y, z) [m] to hold",
     )
 
 
@@ -62,17 +67,19 @@ def run_config(
     ):
         if value is not None:
             _expect(name, value, cls)
-    waypoints = _reference(reference)
-    if isinstance(control, Controller) and waypoints is None:
+    tracked = _reference(reference)
+    if isinstance(control, Controller) and tracked is None:
         raise parameter_error(
-            "reference", None, "slung.Waypoints or a position (x, y, z) for the closed loop"
+            "reference",
+            None,
+            "slung.Waypoints, a slung.Trajectory or a position (x, y, z) for the closed loop",
         )
     return {
         "plant": plant.to_dict(),
         "settings": (settings or Settings()).to_dict(),
         "initial": (initial or Initial()).to_dict(),
         "disturbance": (disturbance or Disturbance()).to_dict(),
-        "reference": None if waypoints is None else waypoints.to_dict(),
+        "reference": None if tracked is None else tracked.to_dict(),
         "controller": (control or OpenLoop()).config(),
     }
 
@@ -117,8 +124,8 @@ def simulate(
             docs/spec.md §2).
         control: a :class:`Controller` (closed loop; needs ``reference``), an
             :class:`OpenLoop` actuator-rate schedule, or None (actuators held).
-        reference: :class:`Waypoints` for the closed loop, or a position (x, y, z) [m] to
-            hold from t = 0 on.
+        reference: what the closed loop tracks: :class:`Waypoints`, a smooth
+            :class:`Trajectory`, or a position (x, y, z) [m] to hold from t = 0 on.
         initial: the initial state (default: at rest at the origin, level, at trim).
         settings: step, duration, control period, log stride.
         disturbance: force [N] / torque [N m] schedules on the vehicle.

@@ -80,7 +80,8 @@ struct PlantChannels {
     actuators: Channel,
     u: Channel,
     saturated: Channel,
-    reference: Option<Channel>,
+    /// Reference position, velocity and acceleration.
+    reference: Option<[Channel; 3]>,
     wind: Option<Channel>,
 }
 
@@ -135,12 +136,26 @@ impl PlantChannels {
                 .flags(),
             ),
             reference: reference.then(|| {
-                vec3(
-                    log,
-                    "reference",
-                    "m",
-                    "reference position at the sample time",
-                )
+                [
+                    vec3(
+                        log,
+                        "reference",
+                        "m",
+                        "reference position at the sample time",
+                    ),
+                    vec3(
+                        log,
+                        "reference_velocity",
+                        "m/s",
+                        "reference velocity at the sample time",
+                    ),
+                    vec3(
+                        log,
+                        "reference_acceleration",
+                        "m/s^2",
+                        "reference acceleration at the sample time",
+                    ),
+                ]
             }),
             wind: wind.then(|| vec3(log, "wind", "m/s", "wind velocity, world frame")),
         }
@@ -645,8 +660,11 @@ fn record(
         c.saturated,
         s.saturated.iter().map(|&v| if v { 1.0 } else { 0.0 }),
     );
-    if let (Some(channel), Some(reference)) = (c.reference, reference) {
-        log.put(channel, reference.sample(s.t).position.as_slice());
+    if let (Some([position, velocity, acceleration]), Some(reference)) = (c.reference, reference) {
+        let r = reference.sample(s.t);
+        log.put(position, r.position.as_slice());
+        log.put(velocity, r.velocity.as_slice());
+        log.put(acceleration, r.acceleration.as_slice());
     }
     if let Some(channel) = c.wind {
         log.put(channel, s.wind.as_slice());

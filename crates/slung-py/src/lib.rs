@@ -4,11 +4,13 @@ mod convert;
 mod errors;
 mod run;
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use slung_core::config::{read_at, schema as core_schema, to_value as core_to_value, Path};
+use slung_core::config::Value;
 use slung_core::control::{AdaptiveConfig, MsscConfig};
+use slung_core::reference::ShaperConfig;
 use slung_core::run_config::InitialState;
 use slung_core::{ControllerSpec, Disturbance, Plant, PlantParams, RunConfig, SimSettings};
 
@@ -198,6 +200,50 @@ fn plant_derivative<'py>(
     Ok((PyArray1::from_vec(py, dx), extra))
 }
 
+/// The impulses of an input shaper (a `shaper` table): times [s] and amplitudes.
+#[pyfunction]
+fn shaper_impulses(py: Python<'_>, shaper: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let impulses = read_block::<ShaperConfig>(py, shaper, "shaper")?.impulses();
+    Ok((impulses.times, impulses.amplitudes))
+}
+
+/// A reference (a `reference` block, with its `kind`) evaluated at `times` [s]: arrays of
+/// position, velocity, acceleration, jerk, snap (N, 3), yaw, yaw_rate, yaw_acceleration (N,).
+#[pyfunction]
+fn reference_samples<'py>(
+    py: Python<'py>,
+    reference: &Bound<'py, PyAny>,
+    times: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    // Read as the `reference` block of a run configuration, so that errors name its path.
+    let block = Value::Map(vec![("reference".to_string(), to_value(reference)?)]);
+    let spec = RunConfig::from_value(&block)
+        .map_err(|e| errors::with_given_value(py, errors::to_py(py, e), reference, "reference"))?
+        .reference
+        .ok_or_else(|| errors::parameter(py, "reference", "None", "a reference block"))?;
+    let built = spec.build().map_err(|e| errors::to_py(py, e))?;
+    let times = times.as_slice()?;
+    let samples: Vec<_> = times.iter().map(|&t| built.sample(t)).collect();
+    let triples = |f: &dyn Fn(&slung_core::reference::ReferenceSample) -> [f64; 3]| {
+        let rows: Vec<Vec<f64>> = samples.iter().map(|s| f(s).to_vec()).collect();
+        PyArray2::from_vec2(py, &rows)
+    };
+    let out = PyDict::new(py);
+    let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+    out.set_item("position", triples(&|s| v3(&s.position))?)?;
+    out.set_item("velocity", triples(&|s| v3(&s.velocity))?)?;
+    out.set_item("acceleration", triples(&|s| v3(&s.acceleration))?)?;
+    out.set_item("jerk", triples(&|s| v3(&s.jerk))?)?;
+    out.set_item("snap", triples(&|s| v3(&s.snap))?)?;
+    let scalars = |f: &dyn Fn(&slung_core::reference::ReferenceSample) -> f64| {
+        PyArray1::from_vec(py, samples.iter().map(f).collect())
+    };
+    out.set_item("yaw", scalars(&|s| s.yaw))?;
+    out.set_item("yaw_rate", scalars(&|s| s.yaw_rate))?;
+    out.set_item("yaw_acceleration", scalars(&|s| s.yaw_acceleration))?;
+    Ok(out)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Load numpy's C API now: loaded lazily, a pending Ctrl-C could fail it mid-run.
@@ -214,5 +260,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(hover_speed, m)?)?;
     m.add_function(wrap_pyfunction!(initial_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant_derivative, m)?)?;
+    m.add_function(wrap_pyfunction!(shaper_impulses, m)?)?;
+    m.add_function(wrap_pyfunction!(reference_samples, m)?)?;
     Ok(())
 }

@@ -237,11 +237,13 @@ impl Mssc {
     }
 
     /// The swing feedback's input (docs/control.md §7): the payload's horizontal offset
-    /// direction r_x,y minus the one of a payload hanging still under the reference's
-    /// acceleration a_ref, along (-a_x, -a_y, -(g + a_z)), about -l a_ref/g in offset.
+    /// direction r_x,y minus the quasi-static one, that of a payload carried along the
+    /// reference without swinging: along -(a_L + g e3), with the payload's acceleration
+    /// a_L = a_ref + l r'' = a_ref - (l/g) s_ref to first order in l/g (s_ref the
+    /// reference's snap); an offset of about -l a_ref/g.
     #[inline]
     fn swing_input(&self, rates: &Rates, reference: &ReferenceSample) -> [f64; 2] {
-        let a = reference.acceleration;
+        let a = reference.acceleration - reference.snap * (self.cable_length / self.gravity);
         let norm = Vector3::new(a.x, a.y, self.gravity + a.z)
             .norm()
             .max(f64::MIN_POSITIVE);

@@ -194,7 +194,8 @@ impl ReferenceSpec {
                 Arc::new(OrbitReference::new(o, Curve::FigureEight))
             }
             ReferenceSpec::Profile(p) => {
-                let profile = ProfileReference::new(p);
+                let impulses = p.shaper.as_ref().map(ShaperConfig::impulses);
+                let profile = ProfileReference::new(p, impulses.as_ref());
                 let span = profile.span();
                 shaped(profile, &p.shaper, span)
             }

@@ -7,12 +7,19 @@
 //! the acceleration never exceeds a_max, and the jerk is piecewise constant. When the
 //! move is long enough to cruise (w1 >= w2 + w3, w2 >= w3) it is the time-optimal
 //! jerk-limited ("S-curve") move and reaches all three limits; shorter moves stay below
-//! v_max and a_max. An input shaper convolved with it ([`super::shaping::Shaped`])
-//! keeps every bound, because its impulses are positive and sum to 1.
+//! v_max and a_max.
+//!
+//! With an input shaper the limits bound the shaped move ([`super::shaping::Shaped`]):
+//! its impulses are positive and sum to 1, so the shaped speed never exceeds the base
+//! move's. The shaped acceleration is the impulse-weighted sum of delayed copies of the
+//! base's; while those copies' acceleration pulses do not overlap (each pulse, of length
+//! w2 + w3, shorter than the impulses' spacing) its peak is the largest amplitude times
+//! the base's. The base then accelerates at a_max/A_max (and jerks at j_max/A_max), the
+//! fastest move whose shaped acceleration peaks at a_max; otherwise at a_max.
 
 use nalgebra::Vector3;
 
-use super::shaping::ShaperConfig;
+use super::shaping::{Impulses, ShaperConfig};
 use super::{Reference, ReferenceSample};
 use crate::config::{Config, Field, Range, Visitor};
 use crate::error::Result;
@@ -120,18 +127,29 @@ pub struct ProfileReference {
 }
 
 impl ProfileReference {
-    pub fn new(p: &Profile) -> Self {
+    /// The base move of `p`, for the shaper's `impulses` when there is one.
+    pub fn new(p: &Profile, impulses: Option<&Impulses>) -> Self {
         let start = Vector3::from(p.start);
         let travel = Vector3::from(p.target) - start;
+        let mut scale = 1.0;
+        if let Some(i) = impulses {
+            let peak = i.amplitudes.iter().copied().fold(0.0, f64::max);
+            let spacing = i
+                .times
+                .windows(2)
+                .map(|w| w[1] - w[0])
+                .fold(f64::INFINITY, f64::min);
+            let pulse = p.v_max / (p.a_max / peak) + p.a_max / p.j_max;
+            if pulse <= spacing {
+                scale = 1.0 / peak;
+            }
+        }
+        let (a, j) = (p.a_max * scale, p.j_max * scale);
         ProfileReference {
             start,
             travel,
             start_time: p.start_time,
-            widths: [
-                travel.norm() / p.v_max,
-                p.v_max / p.a_max,
-                p.a_max / p.j_max,
-            ],
+            widths: [travel.norm() / p.v_max, p.v_max / a, a / j],
             yaw: p.yaw,
         }
     }

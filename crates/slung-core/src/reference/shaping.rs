@@ -6,7 +6,7 @@
 
 use super::{Reference, ReferenceSample};
 use crate::choice;
-use crate::config::{Config, Field, Range, Visitor};
+use crate::config::{python_float, Config, Field, Path, Range, Visitor};
 use crate::error::Result;
 use crate::math::rotation_from_euler;
 
@@ -39,7 +39,7 @@ pub struct ShaperConfig {
 
 /// The swing mode of the default plant under the default robust FT-MSSC (k_s = 2 s^-1),
 /// identified as docs/references.md §2 describes: omega_n [rad/s] and zeta.
-pub const DEFAULT_MODE: (f64, f64) = (2.47, 0.23);
+pub const DEFAULT_MODE: (f64, f64) = (2.45, 0.27);
 
 impl Default for ShaperConfig {
     fn default() -> Self {
@@ -91,6 +91,27 @@ impl Config for ShaperConfig {
             &mut self.vibration,
         )
     }
+
+    fn check(&self, path: &Path) -> Result<()> {
+        if self.method == ShaperMethod::Ei {
+            // The middle impulse 1 - (1 + V/K)(1 + K^2)/(1 + K)^2 is positive while
+            // V < 2 K^2/(1 + K^2): a heavily damped mode leaves room for little V.
+            let k2 = self.decay().powi(2);
+            let bound = 2.0 * k2 / (1.0 + k2);
+            if self.vibration >= bound {
+                return Err(path.key("vibration").error(
+                    python_float(self.vibration),
+                    format!(
+                        "a number < {} (2K^2/(1 + K^2) at damping {}: above it the EI's \
+                         middle impulse is not positive)",
+                        python_float(bound),
+                        python_float(self.damping)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A train of impulses: amplitude `amplitudes[i]` at time `times[i]` [s] (the first at
@@ -102,26 +123,44 @@ pub struct Impulses {
 }
 
 impl ShaperConfig {
-    /// The shaper's impulses. With the damped period T_d = 2 pi/(omega_n sqrt(1 - zeta^2))
-    /// and K = exp(-zeta pi/sqrt(1 - zeta^2)), impulse k sits at k T_d/2 with the
-    /// undamped shaper's amplitude times K^k, normalised to sum 1:
-    /// ZV [1, K], ZVD [1, 2K, K^2] (both exact for the damped mode), EI
-    /// [(1+V)/4, (1-V)/2 K, (1+V)/4 K^2] (exact at zeta = 0, the same damping
-    /// correction above it).
+    /// K = exp(-zeta pi/sqrt(1 - zeta^2)): how much the mode decays over half a period.
+    fn decay(&self) -> f64 {
+        let root = (1.0 - self.damping * self.damping).sqrt();
+        (-self.damping * std::f64::consts::PI / root).exp()
+    }
+
+    /// The shaper's impulses, at multiples of half the damped period
+    /// T_d = 2 pi/(omega_n sqrt(1 - zeta^2)), with K = exp(-zeta pi/sqrt(1 - zeta^2)) the
+    /// mode's decay over half a period:
+    /// - ZV: [1, K]/(1 + K) at [0, T_d/2];
+    /// - ZVD: [1, 2K, K^2]/(1 + K)^2 at [0, T_d/2, T_d];
+    /// - EI: A_1 = (1 + V/K)/(1 + K)^2, A_3 = K^2 A_1, A_2 = 1 - A_1 - A_3 at
+    ///   [0, T_d/2, T_d]: the first and last impulse equal once the mode's decay is
+    ///   counted, and exactly V left at the design frequency (Singhose's
+    ///   [(1+V)/4, (1-V)/2, (1+V)/4] when zeta = 0).
+    ///
+    /// ZV and ZVD cancel the damped mode exactly.
     pub fn impulses(&self) -> Impulses {
         let root = (1.0 - self.damping * self.damping).sqrt();
         let half_period = std::f64::consts::PI / (self.frequency * root);
-        let k = (-self.damping * std::f64::consts::PI / root).exp();
-        let v = self.vibration;
-        let raw: Vec<f64> = match self.method {
-            ShaperMethod::Zv => vec![1.0, k],
-            ShaperMethod::Zvd => vec![1.0, 2.0 * k, k * k],
-            ShaperMethod::Ei => vec![(1.0 + v) / 4.0, (1.0 - v) / 2.0 * k, (1.0 + v) / 4.0 * k * k],
+        let k = self.decay();
+        let amplitudes = match self.method {
+            ShaperMethod::Zv => vec![1.0 / (1.0 + k), k / (1.0 + k)],
+            ShaperMethod::Zvd => {
+                let total = (1.0 + k) * (1.0 + k);
+                vec![1.0 / total, 2.0 * k / total, k * k / total]
+            }
+            ShaperMethod::Ei => {
+                let first = (1.0 + self.vibration / k) / ((1.0 + k) * (1.0 + k));
+                let last = k * k * first;
+                vec![first, 1.0 - first - last, last]
+            }
         };
-        let total: f64 = raw.iter().sum();
         Impulses {
-            times: (0..raw.len()).map(|i| i as f64 * half_period).collect(),
-            amplitudes: raw.iter().map(|a| a / total).collect(),
+            times: (0..amplitudes.len())
+                .map(|i| i as f64 * half_period)
+                .collect(),
+            amplitudes,
         }
     }
 }

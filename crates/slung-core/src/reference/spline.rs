@@ -75,6 +75,11 @@ impl Config for PolynomialPath {
     }
 
     fn check(&self, path: &Path) -> Result<()> {
+        if self.times.is_empty() {
+            return Err(path
+                .key("times")
+                .error("[]", "a non-empty list of numbers [s]"));
+        }
         check_increasing(&path.key("times"), &self.times)?;
         let rows = |key: &str, n: usize| {
             path.key(key).error(
