@@ -48,6 +48,9 @@ PLANT_ARRAYS = {
 }
 CLOSED_LOOP_ARRAYS = {
     "reference": (3,),
+    "reference_velocity": (3,),
+    "reference_acceleration": (3,),
+    "swing_feedback": (2,),
     "sliding": (6, 3),
     "z2d": (6,),
     "z3d": (6,),

@@ -105,6 +105,7 @@ EDGES: list[tuple[type, str, str, Any]] = [
         for v in ("total", "mass", 1, "cable_aware")
     ],
     *[(slung.Controller, "controller", "nu", v) for v in ([0.0, 0.0, 0.0], [0.1, -0.1, 0.1])],
+    *[(slung.Controller, "controller", "swing_washout", v) for v in (0.0, -1.0, 2.0, "2")],
 ]
 
 

@@ -54,7 +54,9 @@ fn controller_sample(c: &mut Criterion) {
     let plant = Plant::new(PlantParams::default()).unwrap();
     let x = generic_state(&plant);
     let rates = plant.rates(&x, &Disturbance::default());
-    let reference = ReferenceSpec::Waypoints(step_reference()).build().expect("waypoints build");
+    let reference = ReferenceSpec::Waypoints(step_reference())
+        .build()
+        .expect("waypoints build");
     let mut mssc = Mssc::new(MsscConfig::default(), reference, &plant).unwrap();
     c.bench_function("controller sample", |b| {
         b.iter(|| {

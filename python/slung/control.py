@@ -77,7 +77,12 @@ class Controller:
         boundary_layer: phi of sat(s3/phi); > 0 whenever D > 0.
         v_max: limit on the translational velocity virtual control [m/s].
         a_max: limit on the translational acceleration virtual control [m/s^2].
-        swing_gain: payload-offset feedback k_s at the velocity level [1/s]; 0 = off.
+        swing_gain: payload-offset feedback k_s at the velocity level [1/s]; 0 = off. It
+            acts on the offset beyond the quasi-static one of the reference's
+            acceleration (docs/control.md §7).
+        swing_washout: time constant tau of a washout (high-pass filter) on the swing
+            feedback's input [s], so that a steady payload offset (a steady side force
+            on the payload) does not move the vehicle off its point; 0 = off.
         null_space_gain: pull of the actuators toward trim in B's null space K_n [1/s].
         mass_model: ``"cable_aware"``, ``"vehicle"`` or ``"total"`` (M_nom of
             docs/spec.md §5).
@@ -98,6 +103,7 @@ class Controller:
     v_max: float = _default("v_max")
     a_max: float = _default("a_max")
     swing_gain: float = _default("swing_gain")
+    swing_washout: float = _default("swing_washout")
     null_space_gain: float = _default("null_space_gain")
     mass_model: MassModel = _default("mass_model")
     adaptive: Adaptive | None = None

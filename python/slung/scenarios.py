@@ -99,9 +99,7 @@ class MetricsSpec:
         }
 
 
-def legs_from_reference(
-    reference: Reference, initial: Initial, duration: float
-) -> tuple[Leg, ...]:
+def legs_from_reference(reference: Reference, initial: Initial, duration: float) -> tuple[Leg, ...]:
     """One leg per waypoint: waypoint i holds from its time to the next one's (or the end).
     A smooth trajectory is one leg over the whole run, from the initial position to where
     the reference is at the end (its last point, once it has ended)."""
@@ -645,8 +643,9 @@ def load_scenario(path: str | Path) -> Scenario:
     ``"circle"``, ``"figure_eight"`` (``center``, ``radius``, ``period``, ``yaw``,
     ``ramp``, ``phase``, ``start_time``) or ``"profile"`` (``start``, ``target``,
     ``v_max``, ``a_max``, ``j_max``, ``start_time``, ``yaw``), the polynomial ones and the
-    profile with an optional ``[reference.shaper]``), ``[initial]``, ``[settings]``, ``[disturbance]`` (``kind`` = none,
-    constant, pulses or table, and that kind's keys), ``[metrics]``, ``[plant]``
+    profile with an optional ``[reference.shaper]``), ``[initial]``, ``[settings]``,
+    ``[disturbance]`` (``kind`` = none, constant, pulses or table, and that kind's keys),
+    ``[metrics]``, ``[plant]``
     (``gravity``; ``[plant.vehicle]``, ``[plant.payload]``, ``[plant.limits]``) and
     ``[controller]`` (overrides of the presets; ``[controller.adaptive]``). Every key of
     ``[reference]``, ``[initial]``, ``[settings]``, ``[plant]`` and ``[controller]`` is a

@@ -14,7 +14,7 @@ import numpy as np
 
 from . import _core
 from .errors import parameter_error
-from .schema import check, check_increasing, check_row_count, default, fields_under
+from .schema import check, check_increasing, check_row_count, default, error, fields_under
 from .shaping import Shaper, swing_mode
 
 if TYPE_CHECKING:
@@ -51,9 +51,12 @@ class Trajectory:
         checked: dict[str, Any] = {}
         for name, value in fields.items():
             if name not in allowed:
-                raise parameter_error(
-                    f"reference.{name}", value, "one of the keys " + ", ".join(allowed)
+                keys = ", ".join(["kind", *allowed])
+                err = error(f"reference.{name}", value, f"one of {keys}")
+                err.args = (
+                    f"unknown key 'reference.{name}' in [reference]: expected one of {keys}",
                 )
+                raise err
             if name == "shaper":
                 checked[name] = _shaper(value)
             else:

@@ -52,7 +52,9 @@ fn hold_at(p: [f64; 3]) -> Waypoints {
 }
 
 fn hold_ref(p: [f64; 3]) -> std::sync::Arc<dyn Tracked> {
-    ReferenceSpec::Waypoints(hold_at(p)).build().expect("waypoints build")
+    ReferenceSpec::Waypoints(hold_at(p))
+        .build()
+        .expect("waypoints build")
 }
 
 fn adaptive() -> MsscConfig {

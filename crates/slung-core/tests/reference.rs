@@ -48,7 +48,10 @@ fn derivatives(s: &ReferenceSample) -> [Vector3<f64>; 6] {
 /// The largest gap between the one-sided limits at `t` of derivatives 0..=`up_to` (and of
 /// the heading's), estimated at t -/+ 1e-9 s, relative to the derivative's scale.
 fn jump(r: &dyn Reference, t: f64, up_to: usize) -> f64 {
-    let (left, right) = (derivatives(&r.sample(t - 1e-9)), derivatives(&r.sample(t + 1e-9)));
+    let (left, right) = (
+        derivatives(&r.sample(t - 1e-9)),
+        derivatives(&r.sample(t + 1e-9)),
+    );
     (0..=up_to)
         .chain([5])
         .map(|k| (left[k] - right[k]).norm() / (1.0 + left[k].norm()))
@@ -114,7 +117,10 @@ fn polynomial_paths_pass_their_points_at_rest_ends_and_are_smooth_at_the_joins()
         let p = path();
         for (t, pos) in p.times.iter().zip(&p.positions) {
             let s = r.sample(*t);
-            assert!((s.position - Vector3::from(*pos)).norm() < 1e-12, "{kind:?} at {t}");
+            assert!(
+                (s.position - Vector3::from(*pos)).norm() < 1e-12,
+                "{kind:?} at {t}"
+            );
         }
         for (t, inward) in [(p.times[0], 1e-9), (*p.times.last().unwrap(), -1e-9)] {
             // At rest at both ends: derivatives 1 .. order - 1 tend to 0 from inside, the
@@ -123,7 +129,10 @@ fn polynomial_paths_pass_their_points_at_rest_ends_and_are_smooth_at_the_joins()
             for (k, v) in d.iter().enumerate().take(order).skip(1) {
                 assert!(v.norm() < 1e-6, "{kind:?}: derivative {k} = {v} at {t}");
             }
-            assert!(d[order].norm() > 1e-2, "{kind:?}: derivative {order} vanishes at {t}");
+            assert!(
+                d[order].norm() > 1e-2,
+                "{kind:?}: derivative {order} vanishes at {t}"
+            );
             // Held before the start and after the end.
             let outside = if t == p.times[0] { t - 1.0 } else { t + 1.0 };
             assert_eq!(r.sample(outside).position, r.sample(t).position);
@@ -246,7 +255,10 @@ fn the_figure_eight_is_geronos_lemniscate_and_smooth() {
     };
     let r = build(ReferenceSpec::FigureEight(o.clone()));
     let c = Vector3::from(o.center);
-    assert!((r.sample(0.0).position - c).norm() < 1e-12, "starts at the crossing");
+    assert!(
+        (r.sample(0.0).position - c).norm() < 1e-12,
+        "starts at the crossing"
+    );
     for k in 0..400 {
         let d = r.sample(k as f64 * 0.05).position - c;
         // (R/2) sin 2θ = R sin θ cos θ: y^2 = x^2 (1 - x^2/R^2).
@@ -299,7 +311,10 @@ fn the_limited_move_reaches_its_limits_and_ends_on_time() {
     println!("peak speed {v:.6}, acceleration {a:.6}, jerk {j:.6}; ends at {end:.4} s");
     assert!((v - p.v_max).abs() < 1e-9 && (a - p.a_max).abs() < 1e-9);
     assert!((j - p.j_max).abs() < 1e-9);
-    assert!((end - expected).abs() < 2e-4, "ends at {end}, expected {expected}");
+    assert!(
+        (end - expected).abs() < 2e-4,
+        "ends at {end}, expected {expected}"
+    );
     // Along the straight line, heading held.
     for k in 0..100 {
         let s = r.sample(k as f64 * 0.07);
@@ -406,7 +421,10 @@ fn zvd_is_flat_in_frequency_and_ei_leaves_v_with_a_wider_band() {
         residual(&s, w, 0.0)
     };
     // ZV's residual grows linearly off its frequency, ZVD's quadratically.
-    let (zv, zvd) = (at(ShaperMethod::Zv, 2.45 * 1.01), at(ShaperMethod::Zvd, 2.45 * 1.01));
+    let (zv, zvd) = (
+        at(ShaperMethod::Zv, 2.45 * 1.01),
+        at(ShaperMethod::Zvd, 2.45 * 1.01),
+    );
     println!("1 % off: ZV {zv:.2e}, ZVD {zvd:.2e}");
     assert!(zvd < zv / 20.0);
     // EI: exactly V at its frequency, and at most V over a band wider than ZVD's.
@@ -446,5 +464,8 @@ fn damped_ei_leaves_exactly_v_and_refuses_a_v_it_cannot_leave() {
         ("vibration".into(), Value::Float(0.2)),
     ]);
     let err = read::<ShaperConfig>(&value).unwrap_err().to_string();
-    assert!(err.contains("vibration") && err.contains("middle impulse"), "{err}");
+    assert!(
+        err.contains("vibration") && err.contains("middle impulse"),
+        "{err}"
+    );
 }

@@ -99,7 +99,11 @@ fn the_derivatives_of_a_circle_are_fed_forward() {
 
 #[test]
 fn the_swing_feedback_leaves_a_curves_quasi_static_swing_alone() {
-    let out = simulate(config(ReferenceSpec::Circle(circle()), MsscConfig::default())).unwrap();
+    let out = simulate(config(
+        ReferenceSpec::Circle(circle()),
+        MsscConfig::default(),
+    ))
+    .unwrap();
     let cfg = MsscConfig::default();
     let gain = cfg.swing_gain * PlantParams::default().payload.length;
     let t = column(&out, "time", 0);
@@ -115,7 +119,9 @@ fn the_swing_feedback_leaves_a_curves_quasi_static_swing_alone() {
         plain += gain * (r[0].hypot(r[1]));
         applied += fx[k].hypot(fy[k]);
     }
-    println!("steady circle: mean |swing feedback| {applied:.3e} against {plain:.3e} uncompensated");
+    println!(
+        "steady circle: mean |swing feedback| {applied:.3e} against {plain:.3e} uncompensated"
+    );
     assert!(plain > 0.0 && applied < plain / 20.0);
 }
 
@@ -127,8 +133,11 @@ fn a_heading_given_per_point_is_tracked() {
         yaws: vec![0.0, 1.0, -0.5],
         shaper: None,
     };
-    let out = simulate(config(ReferenceSpec::MinSnap(path.clone()), MsscConfig::default()))
-        .unwrap();
+    let out = simulate(config(
+        ReferenceSpec::MinSnap(path.clone()),
+        MsscConfig::default(),
+    ))
+    .unwrap();
     let reference = ReferenceSpec::MinSnap(path).build().unwrap();
     let t = column(&out, "time", 0);
     let yaw = column(&out, "euler", 2);
@@ -137,7 +146,10 @@ fn a_heading_given_per_point_is_tracked() {
         .zip(&yaw)
         .map(|(&t, &y)| (y - reference.sample(t).yaw).abs())
         .fold(0.0, f64::max);
-    println!("heading from 0 to 1 to -0.5 rad in 6 s: largest error {:.3} deg", worst.to_degrees());
+    println!(
+        "heading from 0 to 1 to -0.5 rad in 6 s: largest error {:.3} deg",
+        worst.to_degrees()
+    );
     assert!(out.failure.is_none() && worst.to_degrees() < 0.5);
 }
 
@@ -175,9 +187,17 @@ fn held_offset_demand(washout: f64, seconds: f64) -> f64 {
             d
         };
         let k1 = f(&states);
-        let mid: Vec<f64> = states.iter().zip(&k1).map(|(s, k)| s + 0.5 * h * k).collect();
+        let mid: Vec<f64> = states
+            .iter()
+            .zip(&k1)
+            .map(|(s, k)| s + 0.5 * h * k)
+            .collect();
         let k2 = f(&mid);
-        let mid: Vec<f64> = states.iter().zip(&k2).map(|(s, k)| s + 0.5 * h * k).collect();
+        let mid: Vec<f64> = states
+            .iter()
+            .zip(&k2)
+            .map(|(s, k)| s + 0.5 * h * k)
+            .collect();
         let k3 = f(&mid);
         let end: Vec<f64> = states.iter().zip(&k3).map(|(s, k)| s + h * k).collect();
         let k4 = f(&end);
@@ -206,7 +226,11 @@ fn with_a_washout_a_steady_payload_offset_does_not_move_the_vehicle_off_its_hold
     );
     assert!((plain - expected).abs() < 1e-9 && (start - expected).abs() < 1e-9);
     // The washout's state follows the offset with time constant tau: e^-5 of it is left.
-    assert!((washed / plain - (-5.0f64).exp()).abs() < 1e-4, "{}", washed / plain);
+    assert!(
+        (washed / plain - (-5.0f64).exp()).abs() < 1e-4,
+        "{}",
+        washed / plain
+    );
 }
 
 /// Largest |theta| [deg] over t >= 8 s of a hover with the payload released from 10 deg.
@@ -257,7 +281,11 @@ fn on_a_steady_circle_the_vehicle_flies_its_radius_and_the_payload_rides_outside
     // tan φ = (R + l sin φ) Ω²/g (solved by fixed point). The vehicle stays on the
     // reference's radius: the feedback does not pull it out toward its payload.
     let o = circle();
-    let out = simulate(config(ReferenceSpec::Circle(o.clone()), MsscConfig::default())).unwrap();
+    let out = simulate(config(
+        ReferenceSpec::Circle(o.clone()),
+        MsscConfig::default(),
+    ))
+    .unwrap();
     let (l, g) = (1.0, 9.81);
     let omega = 2.0 * std::f64::consts::PI / o.period;
     let mut phi: f64 = 0.0;
@@ -268,7 +296,8 @@ fn on_a_steady_circle_the_vehicle_flies_its_radius_and_the_payload_rides_outside
     let (tx, ty) = (column(&out, "swing", 0), column(&out, "swing", 1));
     let (px, py) = (column(&out, "position", 0), column(&out, "position", 1));
     let steady: Vec<usize> = (0..t.len()).filter(|&k| t[k] >= 8.0).collect();
-    let mean = |f: &dyn Fn(usize) -> f64| steady.iter().map(|&k| f(k)).sum::<f64>() / steady.len() as f64;
+    let mean =
+        |f: &dyn Fn(usize) -> f64| steady.iter().map(|&k| f(k)).sum::<f64>() / steady.len() as f64;
     let angle = mean(&|k| {
         Vector3::new(-ty[k].sin(), tx[k].sin() * ty[k].cos(), 0.0)
             .norm()

@@ -38,6 +38,7 @@ def main(args: argparse.Namespace) -> int:
     from ..batch import Job, run_many
     from ..disturbances import Generated
     from ..evaluation import evaluate, json_clean
+    from ..metrics import delivery_time
     from ..plots import plot_inputs, plot_states
     from ..result import Result
 
@@ -54,6 +55,7 @@ def main(args: argparse.Namespace) -> int:
     print(f"{scenario.name}: {scenario.description}")
     if scenario.random:
         print(f"seed {seed}, amplitude {scenario.amplitude:g}")
+    last, bands = scenario.legs[-1], scenario.metrics
     for job, (result, generated) in zip(jobs, pairs):
         rec = evaluate(job, result, generated)
         records[job.label] = rec
@@ -67,6 +69,22 @@ def main(args: argparse.Namespace) -> int:
             print(
                 f"arrival [s]: {arrival:.3f}; residual swing after it [deg]: "
                 + ", ".join(f"{v:.3f}" for v in residual)
+            )
+        if len(result.t) >= 2:
+            delivered = delivery_time(
+                result.t,
+                result.position,
+                result.swing,
+                last.origin,
+                last.target,
+                settling_threshold=bands.settling_threshold,
+                position_band=bands.position_band,
+                swing_band_deg=bands.swing_band_deg,
+            )
+            when = "never" if math.isnan(delivered) else f"{delivered:.3f}"
+            print(
+                f"delivered [s]: {when} (at the last target and the payload within "
+                f"{bands.swing_band_deg:g} deg from then on)"
             )
     print(f"\n{len(jobs)} run(s) in {elapsed:.1f} s")
     if args.out:

@@ -162,7 +162,12 @@ impl Mssc {
     /// Number of controller states integrated with the plant: the adaptive gains, then
     /// the swing feedback's washout states.
     pub fn n_states(&self) -> usize {
-        self.washout_offset() + if self.has_washout() { WASHOUT_STATES } else { 0 }
+        self.washout_offset()
+            + if self.has_washout() {
+                WASHOUT_STATES
+            } else {
+                0
+            }
     }
 
     /// Where the washout states start (after the adaptive gains, if any).

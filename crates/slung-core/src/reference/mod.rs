@@ -21,8 +21,8 @@ pub use orbit::{Curve, Orbit, OrbitReference};
 pub use profile::{Profile, ProfileReference};
 pub use shaping::{Impulses, Shaped, ShaperConfig, ShaperMethod, DEFAULT_MODE};
 pub use spline::{PolynomialPath, Spline};
-pub use waypoints::Waypoints;
 use waypoints::WaypointReference;
+pub use waypoints::Waypoints;
 
 /// The reference at one instant (world frame, SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,7 +82,6 @@ pub(crate) fn check_increasing(path: &Path, times: &[f64]) -> Result<()> {
         )),
     }
 }
-
 
 /// What the controller tracks, by kind (the `[reference]` block).
 #[derive(Debug, Clone, PartialEq)]
@@ -190,9 +189,7 @@ impl ReferenceSpec {
                 shaped(spline, &p.shaper, span)
             }
             ReferenceSpec::Circle(o) => Arc::new(OrbitReference::new(o, Curve::Circle)),
-            ReferenceSpec::FigureEight(o) => {
-                Arc::new(OrbitReference::new(o, Curve::FigureEight))
-            }
+            ReferenceSpec::FigureEight(o) => Arc::new(OrbitReference::new(o, Curve::FigureEight)),
             ReferenceSpec::Profile(p) => {
                 let impulses = p.shaper.as_ref().map(ShaperConfig::impulses);
                 let profile = ProfileReference::new(p, impulses.as_ref());

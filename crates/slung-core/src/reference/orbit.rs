@@ -72,12 +72,7 @@ impl Config for Orbit {
             &mut self.radius,
         )?;
         v.number(
-            &Field::new(
-                "period",
-                R::POSITIVE,
-                "s",
-                "time of one lap at full speed",
-            ),
+            &Field::new("period", R::POSITIVE, "s", "time of one lap at full speed"),
             &mut self.period,
         )?;
         v.number(

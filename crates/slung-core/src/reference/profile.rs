@@ -176,7 +176,7 @@ impl ProfileReference {
                 .filter(|(i, _)| corner >> i & 1 == 1)
                 .map(|(_, w)| w)
                 .sum::<f64>();
-            let sign = if (corner as u32).count_ones() % 2 == 0 {
+            let sign = if (corner as u32).count_ones().is_multiple_of(2) {
                 1.0
             } else {
                 -1.0

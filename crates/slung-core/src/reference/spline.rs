@@ -174,10 +174,16 @@ impl Spline {
         }
         // d^k/dt^k = T^-k d^k/ds^k: each join's row is scaled by T_i^k.
         for i in 0..segments - 1 {
-            let ratio = (path.times[i + 1] - path.times[i]) / (path.times[i + 2] - path.times[i + 1]);
+            let ratio =
+                (path.times[i + 1] - path.times[i]) / (path.times[i + 2] - path.times[i + 1]);
             for k in 1..=(n - 2) {
                 put(&mut row, i, &derivative_row(k, 1.0, n), 1.0);
-                put(&mut row, i + 1, &derivative_row(k, 0.0, n), -ratio.powi(k as i32));
+                put(
+                    &mut row,
+                    i + 1,
+                    &derivative_row(k, 0.0, n),
+                    -ratio.powi(k as i32),
+                );
                 row += 1;
             }
         }
@@ -204,7 +210,10 @@ impl Spline {
 
     /// When the path starts and ends [s].
     pub fn span(&self) -> (f64, f64) {
-        (self.times[0], *self.times.last().expect("at least one time"))
+        (
+            self.times[0],
+            *self.times.last().expect("at least one time"),
+        )
     }
 }
 
@@ -272,7 +281,10 @@ mod tests {
     fn two_points_give_the_classic_rest_to_rest_polynomials() {
         let p = path(&[1.0, 3.0], &[0.0, 2.0]);
         for (order, shape) in [
-            (3, (|s: f64| s.powi(3) * (10.0 - 15.0 * s + 6.0 * s * s)) as fn(f64) -> f64),
+            (
+                3,
+                (|s: f64| s.powi(3) * (10.0 - 15.0 * s + 6.0 * s * s)) as fn(f64) -> f64,
+            ),
             (4, |s: f64| {
                 s.powi(4) * (35.0 - 84.0 * s + 70.0 * s * s - 20.0 * s.powi(3))
             }),

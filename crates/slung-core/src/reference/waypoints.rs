@@ -104,4 +104,3 @@ impl Reference for WaypointReference {
         ReferenceSample::at_rest(self.positions[i], self.rotations[i], self.yaws[i])
     }
 }
-
