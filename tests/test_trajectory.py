@@ -295,3 +295,16 @@ def test_step_shaped_meets_its_bar():
     assert figures["bar_met"], json.dumps(figures)
     # The paper's step reference, for comparison: the bar is beyond it.
     assert figures["step/robust"]["delivered_s"] > 6.0
+
+
+def test_swing_aware_shapes_a_move_for_the_loops_identified_mode():
+    control = slung.Controller(swing_gain=1.0)
+    tr = Trajectory.swing_aware((0, 0, 0), (1, 0, 0), control, method="zvd", a_max=1.0)
+    mode = swing_mode(control)
+    assert tr.kind == "profile" and tr.fields["a_max"] == 1.0
+    assert tr.shaper == Shaper("zvd", mode.frequency, mode.damping)
+    # Usable wherever waypoints are: a batch runs it as simulate does.
+    runs = [{"control": control, "reference": tr, "settings": slung.Settings(duration=0.5)}]
+    (batched,) = slung.simulate_batch(runs)
+    alone = slung.simulate(**runs[0])
+    np.testing.assert_array_equal(batched.position, alone.position)

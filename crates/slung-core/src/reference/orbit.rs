@@ -39,7 +39,7 @@ impl Default for Orbit {
             radius: 1.0,
             period: 10.0,
             yaw: 0.0,
-            // About 1.6 periods of the default swing mode (2.6 s): the ramp's jerk stays
+            // About 1.5 periods of the default swing mode (2.66 s): the ramp's jerk stays
             // small against the pendulum, and the peak tangential acceleration is
             // 1.875 R Ω/ramp (0.29 m/s^2 for R = 1 m, 10 s).
             ramp: 4.0,
