@@ -33,9 +33,11 @@ from .params import Initial, Limits, Payload, Plant, Settings, Vehicle, paper_in
 from .result import CableEvent, Result, Status
 from .schedules import Disturbance, Schedule, Waypoints
 from .schema import json_schema as schema
+from .shaping import Mode, Shaper
 from .sim import simulate
 from .store import load
 from .sweeps import sweep
+from .trajectory import Trajectory
 from .wind import Wind
 
 __all__ = [
@@ -47,6 +49,7 @@ __all__ = [
     "Interrupted",
     "Initial",
     "Limits",
+    "Mode",
     "OpenLoop",
     "ParameterError",
     "Payload",
@@ -54,6 +57,7 @@ __all__ = [
     "Result",
     "Schedule",
     "Settings",
+    "Shaper",
     "SimulationError",
     "SimulationInterrupted",
     "SlackCableError",
@@ -62,6 +66,7 @@ __all__ = [
     "Status",
     "SwingSingularityError",
     "TheoryWarning",
+    "Trajectory",
     "Vehicle",
     "Waypoints",
     "Wind",

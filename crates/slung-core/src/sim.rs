@@ -85,7 +85,8 @@ struct PlantChannels {
     actuators: Channel,
     u: Channel,
     saturated: Channel,
-    reference: Option<Channel>,
+    /// Reference position, velocity and acceleration.
+    reference: Option<[Channel; 3]>,
     wind: Option<Channel>,
     cable: Option<CableChannels>,
 }
@@ -149,12 +150,26 @@ impl PlantChannels {
                 .flags(),
             ),
             reference: reference.then(|| {
-                vec3(
-                    log,
-                    "reference",
-                    "m",
-                    "reference position at the sample time",
-                )
+                [
+                    vec3(
+                        log,
+                        "reference",
+                        "m",
+                        "reference position at the sample time",
+                    ),
+                    vec3(
+                        log,
+                        "reference_velocity",
+                        "m/s",
+                        "reference velocity at the sample time",
+                    ),
+                    vec3(
+                        log,
+                        "reference_acceleration",
+                        "m/s^2",
+                        "reference acceleration at the sample time",
+                    ),
+                ]
             }),
             wind: wind.then(|| vec3(log, "wind", "m/s", "wind velocity, world frame")),
             cable: slack.then(|| CableChannels {
@@ -237,7 +252,7 @@ impl Simulation {
             controller,
         } = config;
         let plant = Plant::new(plant)?;
-        let reference = reference.map(|r| r.build());
+        let reference = reference.map(|r| r.build()).transpose()?;
         let mut law = match law {
             Some(law) => law,
             None => controller.build(&plant, reference.clone())?,
@@ -772,9 +787,12 @@ fn record(
         c.saturated,
         s.saturated.iter().map(|&v| if v { 1.0 } else { 0.0 }),
     );
-    if let (Some(channel), Some(reference)) = (c.reference, reference) {
-        if channel.is_recorded() {
-            log.put(channel, reference.sample(s.t).position.as_slice());
+    if let (Some([position, velocity, acceleration]), Some(reference)) = (c.reference, reference) {
+        if position.is_recorded() || velocity.is_recorded() || acceleration.is_recorded() {
+            let r = reference.sample(s.t);
+            log.put(position, r.position.as_slice());
+            log.put(velocity, r.velocity.as_slice());
+            log.put(acceleration, r.acceleration.as_slice());
         }
     }
     if let Some(channel) = c.wind {
