@@ -15,6 +15,7 @@ from .control import Adaptive, Controller, OpenLoop, paper_controller
 from .errors import (
     DivergenceError,
     Interrupted,
+    LostReferenceError,
     ParameterError,
     SimulationError,
     SimulationInterrupted,
@@ -38,6 +39,7 @@ __all__ = [
     "Interrupted",
     "Initial",
     "Limits",
+    "LostReferenceError",
     "OpenLoop",
     "ParameterError",
     "Payload",

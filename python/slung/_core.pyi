@@ -17,6 +17,7 @@ Plant state layout (``17 + 3n`` values for ``n`` rotors, world frame unless note
 ``[17:17+3n]`` actuators (alpha_1..n [rad], beta_1..n [rad], omega_1..n [rad/s]).
 """
 
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, TypedDict, final
 
@@ -73,12 +74,12 @@ def simulate(
     Returns:
         The outcome: ``fields`` (name -> numpy array of shape (N, *field shape); flags as
         booleans), ``schema`` (name -> ``unit``, ``labels``, ``shape``, ``flag``,
-        ``description``), ``status`` (``"ok"``, ``"diverged"``, ``"slack_cable"`` or
-        ``"interrupted"``), ``error`` (the :mod:`slung.errors` exception of a failure, not
-        raised, with ``time``, ``state``, ``value``; or None), ``keyboard_interrupt``
-        (Ctrl-C stopped the run), ``slack_time`` (first time [s] the tension was negative,
-        or None), ``min_tension`` [N], ``steps`` (integration steps taken) and
-        ``final_state`` (plant then controller states).
+        ``description``), ``status`` (``"ok"``, ``"diverged"``, ``"lost"``,
+        ``"slack_cable"`` or ``"interrupted"``), ``error`` (the :mod:`slung.errors`
+        exception of a failure, not raised, with ``time``, ``state``, ``value``; or
+        None), ``keyboard_interrupt`` (Ctrl-C stopped the run), ``slack_time`` (first
+        time [s] the tension was negative, or None), ``min_tension`` [N], ``steps``
+        (integration steps taken) and ``final_state`` (plant then controller states).
 
     Raises:
         slung.errors.ParameterError: the configuration is invalid (nothing was run), or
@@ -88,14 +89,18 @@ def simulate(
 def simulate_batch(
     configs: Sequence[Mapping[str, Any]],
     threads: int = 0,
+    stop: threading.Event | None = None,
 ) -> tuple[list[dict[str, Any] | None], bool]:
     """Run many configurations (each as for :func:`simulate`) across ``threads`` worker
-    threads (0: one per core), entirely in Rust with the GIL released.
+    threads (0: one per core), entirely in Rust with the GIL released. Every 20 ms the
+    calling thread looks for Ctrl-C (which only the main thread receives) and at
+    ``stop.is_set()`` (set by another thread to stop the batch as Ctrl-C would).
 
     Returns:
         The outcome of each configuration, in order, each exactly what :func:`simulate`
         returns for it alone (None for a run Ctrl-C kept from starting), and whether
-        Ctrl-C stopped the batch (running runs then end as interrupted).
+        Ctrl-C (or ``stop``) stopped the batch (running runs then end as interrupted,
+        with ``keyboard_interrupt`` set; runs that had completed are whole).
 
     Raises:
         slung.errors.ParameterError: a configuration is invalid; the message starts with

@@ -9,6 +9,7 @@ seed) and is the one place where ``slung run`` and ``slung reproduce`` execute r
 from __future__ import annotations
 
 import os
+import threading
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -47,6 +48,7 @@ def simulate_batch(
     progress: bool = False,
     chunk_size: int | None = None,
     reduce: None = None,
+    stop: threading.Event | None = None,
 ) -> list[Result]: ...
 
 
@@ -58,6 +60,7 @@ def simulate_batch(
     progress: bool = False,
     chunk_size: int | None = None,
     reduce: Callable[[Result], T],
+    stop: threading.Event | None = None,
 ) -> list[T]: ...
 
 
@@ -68,6 +71,7 @@ def simulate_batch(
     progress: bool = False,
     chunk_size: int | None = None,
     reduce: Callable[[Result], Any] | None = None,
+    stop: threading.Event | None = None,
 ) -> list[Any]:
     """Simulate many runs in parallel and return their results in order.
 
@@ -82,6 +86,9 @@ def simulate_batch(
             returning a few metrics: then only those are kept, not the logs (Monte-Carlo
             studies in little memory; :func:`run_many` does this with the reproduce
             metrics).
+        stop: an event that, once set, stops the batch as Ctrl-C does (within about
+            20 ms plus 10,000 steps of a run). Ctrl-C reaches the main thread only: a
+            batch run in another thread is stopped by an event that the main thread sets.
 
     Returns:
         One :class:`Result` (or ``reduce(result)``) per run, identical to what
@@ -90,8 +97,8 @@ def simulate_batch(
 
     Raises:
         ParameterError: a run's configuration is invalid (its index is named; nothing ran).
-        Interrupted: Ctrl-C; ``.results`` holds the runs completed so far (None for the
-            others), reduced as asked.
+        Interrupted: Ctrl-C (or ``stop``); ``.results`` holds the runs completed so far
+            (None for the others), reduced as asked.
     """
     if isinstance(runs, (str, bytes)) or not isinstance(runs, Sequence):
         raise parameter_error("runs", runs, "a sequence of mappings of simulate's arguments")
@@ -105,7 +112,7 @@ def simulate_batch(
     with ProgressBar("batch", force=False) as bar:
         bar.enabled = bar.enabled and progress
         for start in range(0, len(configs), chunk):
-            raws, interrupted = _core.simulate_batch(configs[start : start + chunk], workers)
+            raws, interrupted = _core.simulate_batch(configs[start : start + chunk], workers, stop)
             for raw in raws:
                 if raw is None or raw["keyboard_interrupt"]:
                     results.append(None)
@@ -164,9 +171,10 @@ def run_many(
     chunks of four runs per worker; the core runs each chunk across ``workers`` threads
     (default: the CPU count) with the GIL released. Every run is deterministic, so the
     output does not depend on ``workers``. Failed runs are returned (status
-    ``"diverged"``/``"slack_cable"``), not raised. Results are reduced in the calling
-    thread as each chunk returns, and ``progress(done, total)`` is called from it after
-    each chunk.
+    ``"diverged"``/``"lost"``/``"slack_cable"``), not raised; Ctrl-C raises
+    :class:`Interrupted` with the completed runs' outputs in ``results``. Results are
+    reduced in the calling thread as each chunk returns, and ``progress(done, total)`` is
+    called from it after each chunk.
 
     This is the single entry point for batches of scenario runs (``slung run``;
     ``slung reproduce`` calls its two halves, :func:`prepare` and :func:`run_prepared`,
@@ -196,15 +204,22 @@ def run_prepared(
     reduce: Callable[[Job, Result, Generated], T] | None,
     workers: int | None,
     progress: Callable[[int, int], Any] | None,
+    stop: threading.Event | None = None,
 ) -> list[T]:
     """The body of :func:`run_many` (no warning-filter changes: thread-safe, so a caller
-    may run it in a background thread with the slack-cable warning filtered once). The
-    runs go to the core's batch API in chunks (so that progress moves); results are
-    reduced here, in the calling thread, as each chunk returns."""
+    may run it in a background thread with the slack-cable warning filtered once, and
+    stop it with ``stop``, see :func:`simulate_batch`). The runs go to the core's batch
+    API in chunks (so that progress moves); results are reduced here, in the calling
+    thread, as each chunk returns. Ctrl-C raises :class:`Interrupted` whose ``results``
+    hold, in job order, what the completed runs gave (None for the others)."""
     total = len(prepared)
     out: list[Any] = []
     n = _workers(workers, total)
     chunk = 4 * n
+
+    def reduced(job: Job, generated: Generated, result: Result) -> Any:
+        return (result, generated) if reduce is None else reduce(job, result, generated)
+
     if progress:
         progress(0, total)
     for start in range(0, total, chunk):
@@ -212,8 +227,18 @@ def run_prepared(
         runs = [
             job.scenario.run_kwargs(ctrl, generated, job.settings) for job, ctrl, generated in part
         ]
-        for (job, _, generated), result in zip(part, simulate_batch(runs, threads=n)):
-            out.append((result, generated) if reduce is None else reduce(job, result, generated))
+        try:
+            results = simulate_batch(runs, threads=n, stop=stop)
+        except Interrupted as exc:
+            for (job, _, generated), result in zip(part, exc.results):
+                out.append(None if result is None else reduced(job, generated, result))
+            out.extend([None] * (total - len(out)))
+            exc.results = out
+            done = sum(r is not None for r in out)
+            exc.args = (f"interrupted: {done} of {total} runs completed",)
+            raise
+        for (job, _, generated), result in zip(part, results):
+            out.append(reduced(job, generated, result))
         if progress:
             progress(len(out), total)
     return out

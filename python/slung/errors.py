@@ -33,11 +33,17 @@ class SimulationError(SlungError, RuntimeError):
 
 
 class DivergenceError(SimulationError):
-    """A state became non-finite or left its bounds (position, body rate)."""
+    """A state became non-finite or left its bounds (position, body rate): the run stopped
+    for a numerical failure, not a lost mission (:class:`LostReferenceError`)."""
 
 
 class SwingSingularityError(SimulationError):
     """|theta_y| reached the singularity of the swing parametrisation (90 deg)."""
+
+
+class LostReferenceError(SimulationError):
+    """The vehicle stayed farther than ``settings.lost_distance`` from its reference for
+    ``settings.lost_time`` without getting any closer to it; ``value`` is that distance [m]."""
 
 
 class SlackCableError(SimulationError):

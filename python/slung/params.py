@@ -150,10 +150,15 @@ class Settings:
             duration (zero-order hold).
         log_every: record every n-th step (and the last one).
         stop_on_slack: raise SlackCableError when the cable goes slack instead of flagging.
-        max_position: |position| beyond which the run has diverged [m].
+        max_position: distance [m] on any axis from the box spanned by the initial position
+            and the reference position (the initial position alone without a reference)
+            beyond which the run has diverged.
         max_body_rate: |body rate| beyond which the run has diverged [rad/s].
         swing_limit: largest |theta_y| before the swing singularity [rad].
         max_log_bytes: largest log a run may keep in memory [bytes] (default 2 GiB).
+        lost_distance: distance from the reference [m] beyond which a run that gets no
+            closer to it for ``lost_time`` [s] ends as ``"lost"`` (runs with a reference).
+        lost_time: see ``lost_distance`` [s].
     """
 
     dt: float = default("settings.dt")
@@ -165,6 +170,8 @@ class Settings:
     max_body_rate: float = default("settings.max_body_rate")
     swing_limit: float = default("settings.swing_limit")
     max_log_bytes: int = default("settings.max_log_bytes")
+    lost_distance: float = default("settings.lost_distance")
+    lost_time: float = default("settings.lost_time")
 
     def __post_init__(self) -> None:
         check_fields(self, "settings", _own_fields(self))

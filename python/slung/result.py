@@ -17,6 +17,8 @@ class Status(str, enum.Enum):
     """Completed, nothing went wrong."""
     DIVERGED = "diverged"
     """A state became non-finite or left its bounds, or the swing reached its singularity."""
+    LOST = "lost"
+    """The vehicle stayed far from its reference without getting any closer to it."""
     SLACK_CABLE = "slack_cable"
     """The cable went slack: the rigid-cable model was invalid from then on."""
     INTERRUPTED = "interrupted"

@@ -39,6 +39,18 @@ pub enum SlungError {
     /// The rigid-cable model is invalid once the tension would be negative.
     #[error("cable went slack at t = {time:.4} s: tension = {tension:.4} N < 0")]
     SlackCable { time: f64, tension: f64 },
+    /// The vehicle stayed far from its reference without getting any closer to it.
+    #[error(
+        "lost the reference at t = {time:.4} s: {distance:.3} m from it, and no closer \
+         for {lost_time} s (settings.lost_distance, settings.lost_time)"
+    )]
+    Lost {
+        time: f64,
+        /// Distance from the reference position [m].
+        distance: f64,
+        /// How long it had made no progress [s].
+        lost_time: f64,
+    },
     /// The caller asked the run to stop (e.g. Ctrl-C from Python).
     #[error("simulation interrupted at t = {time:.4} s")]
     Interrupted { time: f64 },

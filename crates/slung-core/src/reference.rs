@@ -51,6 +51,12 @@ impl ReferenceSample {
 pub trait Reference: Send + Sync + std::fmt::Debug {
     /// The reference at time `t` [s].
     fn sample(&self, t: f64) -> ReferenceSample;
+
+    /// The reference position at time `t` [m]: what the run's checks read at every step
+    /// (override it where it is cheaper than a whole sample).
+    fn position(&self, t: f64) -> Vector3<f64> {
+        self.sample(t).position
+    }
 }
 
 /// A waypoint schedule: position and attitude held from each time until the next (a
@@ -158,11 +164,24 @@ impl WaypointReference {
     }
 }
 
+impl WaypointReference {
+    /// The waypoint that holds at time t.
+    #[inline]
+    fn index(&self, t: f64) -> usize {
+        self.times.partition_point(|&ti| ti <= t).max(1) - 1
+    }
+}
+
 impl Reference for WaypointReference {
     #[inline]
     fn sample(&self, t: f64) -> ReferenceSample {
-        let i = self.times.partition_point(|&ti| ti <= t).max(1) - 1;
+        let i = self.index(t);
         ReferenceSample::at_rest(self.positions[i], self.rotations[i], self.yaws[i])
+    }
+
+    #[inline]
+    fn position(&self, t: f64) -> Vector3<f64> {
+        self.positions[self.index(t)]
     }
 }
 

@@ -28,7 +28,8 @@ pub struct SimSettings {
     pub log_every: usize,
     /// Stop with an error when the cable goes slack, instead of flagging it.
     pub stop_on_slack: bool,
-    /// The run has diverged once |position| exceeds this [m].
+    /// The run has diverged once the vehicle is farther than this, on any axis, from the
+    /// box spanned by its initial position and the reference position [m].
     pub max_position: f64,
     /// The run has diverged once any |body rate| exceeds this [rad/s].
     pub max_body_rate: f64,
@@ -36,10 +37,20 @@ pub struct SimSettings {
     pub swing_limit: f64,
     /// Largest log a run may keep in memory [bytes].
     pub max_log_bytes: usize,
+    /// A run with a reference is lost once it has been farther than this from the
+    /// reference position for `lost_time` without getting any closer [m].
+    pub lost_distance: f64,
+    /// See `lost_distance` [s].
+    pub lost_time: f64,
 }
 
 /// At most this many integration steps in one run.
 const MAX_STEPS: f64 = 1e10;
+
+/// Default `lost_distance` [m] and `lost_time` [s] (docs/reliability.md: chosen so that
+/// no documented run changes status).
+const LOST_DISTANCE: f64 = 10.0;
+const LOST_TIME: f64 = 10.0;
 
 impl Default for SimSettings {
     fn default() -> Self {
@@ -53,6 +64,8 @@ impl Default for SimSettings {
             max_body_rate: 100.0,
             swing_limit: 89f64.to_radians(),
             max_log_bytes: 2 << 30,
+            lost_distance: LOST_DISTANCE,
+            lost_time: LOST_TIME,
         }
     }
 }
@@ -100,7 +113,8 @@ impl Config for SimSettings {
                 "max_position",
                 R::POSITIVE,
                 "m",
-                "|position| beyond which the run has diverged",
+                "distance on any axis from the box spanned by the initial position and the \
+                 reference position beyond which the run has diverged",
             ),
             &mut self.max_position,
         )?;
@@ -130,6 +144,26 @@ impl Config for SimSettings {
             &mut self.max_log_bytes,
             1,
             usize::MAX,
+        )?;
+        v.number(
+            &Field::new(
+                "lost_distance",
+                R::POSITIVE,
+                "m",
+                "distance from the reference beyond which a run that gets no closer for \
+                 lost_time is lost",
+            ),
+            &mut self.lost_distance,
+        )?;
+        v.number(
+            &Field::new(
+                "lost_time",
+                R::POSITIVE,
+                "s",
+                "how long a run may stay beyond lost_distance from the reference without \
+                 getting closer before it is lost",
+            ),
+            &mut self.lost_time,
         )
     }
 

@@ -4,6 +4,9 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use nalgebra::Vector3;
 
 use crate::config::Path;
 use crate::control::{ControlLaw, SampleInput, StageInput};
@@ -24,6 +27,8 @@ pub enum RunStatus {
     Ok,
     /// A state became non-finite or left its bounds, or the swing reached its singularity.
     Diverged,
+    /// The vehicle stayed far from its reference without getting any closer to it.
+    Lost,
     /// The cable tension went negative: the rigid-cable model was invalid from then on.
     SlackCable,
     /// Stopped from outside (Ctrl-C, a progress callback).
@@ -31,9 +36,10 @@ pub enum RunStatus {
 }
 
 impl RunStatus {
-    pub const ALL: [RunStatus; 4] = [
+    pub const ALL: [RunStatus; 5] = [
         RunStatus::Ok,
         RunStatus::Diverged,
+        RunStatus::Lost,
         RunStatus::SlackCable,
         RunStatus::Interrupted,
     ];
@@ -42,6 +48,7 @@ impl RunStatus {
         match self {
             RunStatus::Ok => "ok",
             RunStatus::Diverged => "diverged",
+            RunStatus::Lost => "lost",
             RunStatus::SlackCable => "slack_cable",
             RunStatus::Interrupted => "interrupted",
         }
@@ -178,6 +185,119 @@ pub struct Simulation {
     channels: PlantChannels,
     /// Bytes of the schedules the run holds (counted in its memory bound).
     schedule_bytes: usize,
+    tracking: Tracking,
+}
+
+/// The least approach that counts as progress in the lost check, as a share of
+/// `lost_distance` (10 cm with the default 10 m).
+pub const LOST_PROGRESS: f64 = 0.01;
+
+/// Steps between readings of the reference position for the checks that need it (the
+/// position bounds and the lost check): 10 ms at the default step. Reading it at every
+/// step would cost the loop about 0.7 % (docs/reliability.md).
+pub const TRACKING_STRIDE: usize = 10;
+
+/// Per axis, the (lowest, highest) position allowed [m].
+type Bounds = [(f64, f64); 3];
+
+/// What the position checks measure from: where the vehicle started and, for a run with a
+/// reference, where it should be and how it follows it (docs/reliability.md).
+#[derive(Debug, Clone)]
+struct Tracking {
+    /// Initial vehicle position [m].
+    start: Vector3<f64>,
+    /// The position bounds from the reference position read last.
+    bounds: Bounds,
+    /// The step at which the reference position is read next.
+    next: usize,
+    /// The reference position read last [m].
+    last_target: Vector3<f64>,
+    /// While the vehicle is farther than `lost_distance` from the reference: its closest
+    /// approach [m] (grown by however far the reference itself moved since) and when [s].
+    excursion: Option<(f64, f64)>,
+}
+
+impl Tracking {
+    fn new(settings: &SimSettings, start: Vector3<f64>, reference: Option<&dyn Reference>) -> Self {
+        let target = reference.map_or(start, |r| r.position(0.0));
+        Tracking {
+            start,
+            bounds: bounds(settings, &start, &target),
+            next: 0,
+            last_target: target,
+            excursion: None,
+        }
+    }
+
+    /// Every run-time check of the state x at `step` (time t), docs/model.md §6.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn check(
+        &mut self,
+        settings: &SimSettings,
+        plant: &Plant,
+        law: &dyn ControlLaw,
+        reference: Option<&dyn Reference>,
+        step: usize,
+        t: f64,
+        x: &[f64],
+    ) -> Result<()> {
+        if step != self.next {
+            return check(settings, plant, law, t, x, &self.bounds);
+        }
+        self.next += TRACKING_STRIDE;
+        let target = reference.map_or(self.start, |r| r.position(t));
+        self.bounds = bounds(settings, &self.start, &target);
+        check(settings, plant, law, t, x, &self.bounds)?;
+        if reference.is_some() {
+            self.follow(settings, t, x, target)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// The lost check: beyond `lost_distance` from the reference, the vehicle must keep
+    /// getting closer to it, by [`LOST_PROGRESS`] of `lost_distance` at a time (the
+    /// reference moving away is not held against it); with no such progress for
+    /// `lost_time` the run is lost.
+    fn follow(
+        &mut self,
+        settings: &SimSettings,
+        t: f64,
+        x: &[f64],
+        target: Vector3<f64>,
+    ) -> Result<()> {
+        let moved = (target - self.last_target).norm();
+        self.last_target = target;
+        let distance = (Vector3::new(x[POS], x[POS + 1], x[POS + 2]) - target).norm();
+        if distance <= settings.lost_distance {
+            self.excursion = None;
+            return Ok(());
+        }
+        match &mut self.excursion {
+            None => self.excursion = Some((distance, t)),
+            Some((closest, since)) => {
+                *closest += moved;
+                if distance < *closest - LOST_PROGRESS * settings.lost_distance {
+                    (*closest, *since) = (distance, t);
+                } else if t - *since >= settings.lost_time {
+                    return Err(SlungError::Lost {
+                        time: t,
+                        distance,
+                        lost_time: settings.lost_time,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The position bounds: `max_position` around the box spanned by where the vehicle
+/// started and where it should be.
+fn bounds(settings: &SimSettings, start: &Vector3<f64>, target: &Vector3<f64>) -> Bounds {
+    let m = settings.max_position;
+    std::array::from_fn(|i| (start[i].min(target[i]) - m, start[i].max(target[i]) + m))
 }
 
 impl Simulation {
@@ -210,6 +330,11 @@ impl Simulation {
             None => controller.build(&plant, reference.clone())?,
         };
         let mut x = initial.to_state(&plant, &Path::root().key("initial"))?;
+        let tracking = Tracking::new(
+            &settings,
+            Vector3::from(initial.position),
+            reference.as_deref(),
+        );
         let n_plant = x.len();
         x.extend(std::iter::repeat_n(0.0, law.n_states()));
         let mut log = Log::default();
@@ -257,6 +382,7 @@ impl Simulation {
             log,
             channels,
             schedule_bytes,
+            tracking,
             settings,
             plant,
         })
@@ -312,6 +438,13 @@ impl Simulation {
     /// Refuses a run whose whole log would not fit `settings.max_log_bytes`, and reserves
     /// the log's memory (an allocation that fails is an error, not an abort).
     pub fn keep_log_in_memory(&mut self) -> Result<()> {
+        self.check_memory()?;
+        self.log.try_reserve(self.log_rows())
+    }
+
+    /// Refuses a run whose whole log (and schedules) would not fit
+    /// `settings.max_log_bytes`, without reserving anything.
+    pub fn check_memory(&self) -> Result<()> {
         let bytes = self.memory_bytes();
         let limit = self.settings.max_log_bytes;
         if bytes > limit {
@@ -328,7 +461,7 @@ impl Simulation {
                 ),
             ));
         }
-        self.log.try_reserve(self.log_rows())
+        Ok(())
     }
 
     /// Sets the controller's command (see [`ControlLaw::set_command`]).
@@ -361,6 +494,7 @@ impl Simulation {
         let status = match &self.failure {
             Some(SlungError::Interrupted { .. }) => RunStatus::Interrupted,
             Some(SlungError::SlackCable { .. }) => RunStatus::SlackCable,
+            Some(SlungError::Lost { .. }) => RunStatus::Lost,
             Some(_) => RunStatus::Diverged,
             None if self.slack_time.is_some() => RunStatus::SlackCable,
             None => RunStatus::Ok,
@@ -407,6 +541,7 @@ impl Simulation {
             min_tension,
             log,
             channels,
+            tracking,
             ..
         } = self;
         let (plant, law, n_plant, steps) = (&*plant, &mut **law, *n_plant, *steps);
@@ -418,7 +553,8 @@ impl Simulation {
         loop {
             let t = *step as f64 * dt;
             if *step == 0 {
-                if let Err(e) = check(settings, plant, law, t, x) {
+                let reference = reference.as_deref();
+                if let Err(e) = tracking.check(settings, plant, law, reference, 0, t, x) {
                     *failure = Some(e);
                 }
             }
@@ -528,7 +664,9 @@ impl Simulation {
                 plant.project(x);
             }
             *step += 1;
-            if let Err(e) = check(settings, plant, law, *step as f64 * dt, x) {
+            let t_next = *step as f64 * dt;
+            let reference = reference.as_deref();
+            if let Err(e) = tracking.check(settings, plant, law, reference, *step, t_next, x) {
                 *failure = Some(e);
                 *finished = true;
                 return true;
@@ -541,7 +679,8 @@ impl Simulation {
     }
 }
 
-/// Run-time checks of a state: finite, bounded, away from the swing singularity.
+/// Run-time checks of a state: finite, within its position bounds, bounded body rates,
+/// away from the swing singularity.
 #[inline(always)]
 fn check(
     settings: &SimSettings,
@@ -549,23 +688,24 @@ fn check(
     law: &dyn ControlLaw,
     t: f64,
     x: &[f64],
+    bounds: &Bounds,
 ) -> Result<()> {
     // Every test in one expression without early exit (it vectorises); only a failing
     // state goes on to find what failed.
     let head = &x[..ACT];
-    let within = |range: std::ops::Range<usize>, bound: f64| {
-        head[range]
-            .iter()
-            .fold(true, |ok, v| ok & (v.abs() <= bound))
-    };
+    let placed = (0..3).fold(true, |ok, i| {
+        ok & (head[POS + i] >= bounds[i].0) & (head[POS + i] <= bounds[i].1)
+    });
     let healthy = x.iter().fold(true, |ok, v| ok & v.is_finite())
-        & within(POS..POS + 3, settings.max_position)
-        & within(RATE..RATE + 3, settings.max_body_rate)
+        & placed
+        & head[RATE..RATE + 3]
+            .iter()
+            .fold(true, |ok, v| ok & (v.abs() <= settings.max_body_rate))
         & (head[SWING + 1].abs() <= settings.swing_limit);
     if healthy {
         Ok(())
     } else {
-        diagnose(settings, plant, law, t, x)
+        diagnose(settings, plant, law, t, x, bounds)
     }
 }
 
@@ -578,6 +718,7 @@ fn diagnose(
     law: &dyn ControlLaw,
     t: f64,
     x: &[f64],
+    bounds: &Bounds,
 ) -> Result<()> {
     let n_plant = plant.n_states();
     let name = |i: usize| {
@@ -587,13 +728,16 @@ fn diagnose(
             state_name(i, plant.n_rotors())
         }
     };
-    let beyond =
-        |range: std::ops::Range<usize>, bound: f64| range.into_iter().find(|&i| x[i].abs() > bound);
+    let misplaced = || {
+        (0..3)
+            .find(|&i| !(bounds[i].0..=bounds[i].1).contains(&x[POS + i]))
+            .map(|i| POS + i)
+    };
     let offending = x
         .iter()
         .position(|v| !v.is_finite())
-        .or_else(|| beyond(POS..POS + 3, settings.max_position))
-        .or_else(|| beyond(RATE..RATE + 3, settings.max_body_rate));
+        .or_else(misplaced)
+        .or_else(|| (RATE..RATE + 3).find(|&i| x[i].abs() > settings.max_body_rate));
     if let Some(i) = offending {
         return Err(SlungError::Diverged {
             time: t,
@@ -660,14 +804,46 @@ pub fn simulate(config: RunConfig) -> Result<Outcome> {
     Simulation::new(config)?.run()
 }
 
-/// Steps between looks at a stop flag (about 20 ms of a closed-loop run).
-pub const STOP_CHECK_STEPS: usize = 10_000;
+/// Wall-clock time between looks at a stop flag or for Ctrl-C while a run advances.
+pub const STOP_CHECK_INTERVAL: Duration = Duration::from_millis(20);
+
+/// Chunks of steps that each take about [`STOP_CHECK_INTERVAL`], whatever a step costs (a
+/// 4-rotor open loop steps in a few microseconds, a 64-rotor FT-MSSC in tens), so that
+/// whoever advances a run in chunks looks at its stop flag often enough. The first chunk
+/// is 100 steps; each next one is scaled by how long the last took (at most doubled).
+/// Chunking never changes a run: N steps then M steps equal N + M steps.
+#[derive(Debug, Clone)]
+pub struct Pacer {
+    steps: usize,
+}
+
+impl Default for Pacer {
+    fn default() -> Self {
+        Pacer { steps: 100 }
+    }
+}
+
+impl Pacer {
+    /// Advances `sim` by one chunk of at most `limit` steps; returns whether the run has
+    /// finished.
+    pub fn advance(&mut self, sim: &mut Simulation, limit: usize) -> bool {
+        let n = self.steps.min(limit);
+        let started = Instant::now();
+        let finished = sim.advance(n);
+        if n == self.steps {
+            let ratio = STOP_CHECK_INTERVAL.as_secs_f64() / started.elapsed().as_secs_f64();
+            let scaled = (n as f64 * ratio.min(2.0)) as usize;
+            self.steps = scaled.clamp(1, 1 << 24);
+        }
+        finished
+    }
+}
 
 /// Runs many simulations on `threads` worker threads (0: one per core), each with its
 /// whole log kept. Each run is independent and deterministic, so every result equals the
 /// one it gives alone; the order of the results is the order of `sims`. Once `stop` is
-/// set, running runs end as interrupted within [`STOP_CHECK_STEPS`] steps and runs not yet
-/// started give `SlungError::Interrupted` at t = 0.
+/// set, running runs end as interrupted within about [`STOP_CHECK_INTERVAL`] and runs not
+/// yet started give `SlungError::Interrupted` at t = 0.
 pub fn run_many(sims: Vec<Simulation>, threads: usize, stop: &AtomicBool) -> Vec<Result<Outcome>> {
     use rayon::prelude::*;
     let run_one = |mut sim: Simulation| -> Result<Outcome> {
@@ -675,7 +851,8 @@ pub fn run_many(sims: Vec<Simulation>, threads: usize, stop: &AtomicBool) -> Vec
             return Err(SlungError::Interrupted { time: 0.0 });
         }
         sim.keep_log_in_memory()?;
-        while !sim.advance(STOP_CHECK_STEPS) {
+        let mut pacer = Pacer::default();
+        while !pacer.advance(&mut sim, usize::MAX) {
             if stop.load(Ordering::Relaxed) {
                 sim.interrupt();
             }

@@ -214,18 +214,18 @@ fn the_run_status_says_how_it_ended() {
         (RunStatus::Interrupted, 100)
     );
     let names: Vec<&str> = RunStatus::ALL.iter().map(RunStatus::as_str).collect();
-    assert_eq!(names, ["ok", "diverged", "slack_cable", "interrupted"]);
+    assert_eq!(
+        names,
+        ["ok", "diverged", "lost", "slack_cable", "interrupted"]
+    );
 }
 
 #[test]
 fn the_initial_sample_is_checked_like_every_other() {
     let out = Simulation::new(RunConfig {
-        settings: SimSettings {
-            max_position: 1.0,
-            ..short(1.0)
-        },
+        settings: short(1.0),
         initial: InitialState {
-            position: [2.0, 0.0, 0.0],
+            body_rate: [0.0, 120.0, 0.0],
             ..InitialState::default()
         },
         ..RunConfig::default()

@@ -9,6 +9,7 @@ pyo3::import_exception!(slung.errors, ParameterError);
 pyo3::import_exception!(slung.errors, DivergenceError);
 pyo3::import_exception!(slung.errors, SwingSingularityError);
 pyo3::import_exception!(slung.errors, SlackCableError);
+pyo3::import_exception!(slung.errors, LostReferenceError);
 pyo3::import_exception!(slung.errors, SimulationInterrupted);
 
 /// `err` with attributes set from `attrs` (name, value) pairs.
@@ -83,12 +84,32 @@ pub fn to_py_from(py: Python<'_>, err: &SlungError, context: Option<&str>) -> Py
                 ("value", obj(py, tension)),
             ],
         ),
+        SlungError::Lost { time, distance, .. } => with_attrs(
+            py,
+            LostReferenceError::new_err(message),
+            &[
+                ("time", obj(py, time)),
+                ("state", obj(py, "position")),
+                ("value", obj(py, distance)),
+            ],
+        ),
         SlungError::Interrupted { time } => with_attrs(
             py,
             SimulationInterrupted::new_err(message),
             &[("time", obj(py, time))],
         ),
     }
+}
+
+/// `err` with `context` (a scenario file, a run of a batch) named in front of its message.
+pub fn in_context(py: Python<'_>, err: PyErr, context: Option<&str>) -> PyErr {
+    if let Some(context) = context {
+        let message = format!("{context}: {}", err.value(py));
+        if let Err(e) = err.value(py).setattr("args", (message,)) {
+            return e;
+        }
+    }
+    err
 }
 
 /// A core error as the matching `slung.errors` exception.

@@ -7,7 +7,7 @@ use std::time::Duration;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use slung_core::sim::STOP_CHECK_STEPS;
+use slung_core::sim::Pacer;
 use slung_core::{Outcome, RunConfig, RunStatus, Simulation};
 
 use crate::convert::{log_arrays, log_schema, to_value};
@@ -19,7 +19,8 @@ pub fn read_config(
     config: &Bound<'_, PyAny>,
     context: Option<&str>,
 ) -> PyResult<RunConfig> {
-    RunConfig::from_value(&to_value(config)?)
+    let value = to_value(config).map_err(|e| errors::in_context(py, e, context))?;
+    RunConfig::from_value(&value)
         .map_err(|e| errors::with_given_value(py, errors::to_py_from(py, &e, context), config, ""))
 }
 
@@ -66,8 +67,9 @@ pub fn run_statuses() -> Vec<&'static str> {
 /// Runs one simulation described by `config` (see `slung.simulate`) with the GIL
 /// released. `progress(done, total)` is called about 100 times with strictly increasing
 /// `done` and may return False to stop the run (it is not called again after that); an
-/// exception it raises stops the run and is re-raised. Ctrl-C stops the run within
-/// a few milliseconds: the outcome then says `keyboard_interrupt`.
+/// exception it raises stops the run and is re-raised. The run advances in chunks of
+/// about 20 ms (`Pacer`), between which Ctrl-C is looked for: it stops the run within
+/// about 20 ms, and the outcome then says `keyboard_interrupt`.
 #[pyfunction]
 #[pyo3(signature = (config, progress=None))]
 pub fn simulate(
@@ -79,7 +81,6 @@ pub fn simulate(
     sim.keep_log_in_memory().map_err(|e| errors::to_py(py, e))?;
     let total = sim.steps();
     let every = (total / 100).max(1);
-    let chunk = every.min(STOP_CHECK_STEPS);
     let mut next_progress = every;
     let mut keyboard = false;
     let mut reported: Option<usize> = None;
@@ -95,7 +96,12 @@ pub fn simulate(
         Ok(())
     };
     let mut stopped = false;
-    while !py.allow_threads(|| sim.advance(chunk)) {
+    let mut pacer = Pacer::default();
+    loop {
+        let limit = next_progress.saturating_sub(sim.steps_done());
+        if py.allow_threads(|| pacer.advance(&mut sim, limit)) {
+            break;
+        }
         if py.check_signals().is_err() {
             keyboard = true;
             sim.interrupt();
@@ -114,30 +120,50 @@ pub fn simulate(
 
 /// Runs many configurations across `threads` worker threads (0: one per core) with the
 /// GIL released. Returns the outcome dicts in order (None for runs a Ctrl-C kept from
-/// starting) and whether Ctrl-C stopped the batch. A configuration error raises
-/// ParameterError naming the run (`run 3: ...`) before anything runs.
+/// starting) and whether Ctrl-C stopped the batch. Every 20 ms the calling thread looks
+/// for Ctrl-C (signals reach the main thread only) and at `stop.is_set()` (a
+/// `threading.Event` another thread sets to stop the batch as Ctrl-C would); runs then
+/// stop within about 20 ms (`Pacer`). A configuration error, or a run whose log would
+/// exceed its `settings.max_log_bytes`, raises ParameterError naming the run
+/// (`run 3: ...`) before anything runs.
 #[pyfunction]
-#[pyo3(signature = (configs, threads=0))]
+#[pyo3(signature = (configs, threads=0, stop=None))]
 pub fn simulate_batch(
     py: Python<'_>,
     configs: Vec<Bound<'_, PyAny>>,
     threads: usize,
+    stop: Option<PyObject>,
 ) -> PyResult<(Vec<PyObject>, bool)> {
     let sims = configs
         .iter()
         .enumerate()
-        .map(|(i, c)| build(py, c, Some(&format!("run {i}"))))
+        .map(|(i, c)| {
+            let context = format!("run {i}");
+            let sim = build(py, c, Some(&context))?;
+            sim.check_memory()
+                .map_err(|e| errors::to_py_from(py, &e, Some(&context)))?;
+            Ok(sim)
+        })
         .collect::<PyResult<Vec<_>>>()?;
-    let stop = AtomicBool::new(false);
+    let stopping = AtomicBool::new(false);
     let mut keyboard = false;
+    let asked_to_stop = |py: Python<'_>| {
+        py.check_signals().is_err()
+            || stop.as_ref().is_some_and(|event| {
+                event
+                    .call_method0(py, "is_set")
+                    .and_then(|set| set.is_truthy(py))
+                    .unwrap_or(true)
+            })
+    };
     let outcomes = py.allow_threads(|| {
         std::thread::scope(|scope| {
-            let worker = scope.spawn(|| slung_core::run_many(sims, threads, &stop));
+            let worker = scope.spawn(|| slung_core::run_many(sims, threads, &stopping));
             while !worker.is_finished() {
                 std::thread::sleep(Duration::from_millis(20));
-                if !keyboard && Python::with_gil(|py| py.check_signals().is_err()) {
+                if !keyboard && Python::with_gil(asked_to_stop) {
                     keyboard = true;
-                    stop.store(true, Ordering::Relaxed);
+                    stopping.store(true, Ordering::Relaxed);
                 }
             }
             worker.join()
@@ -150,7 +176,11 @@ pub fn simulate_batch(
         .into_iter()
         .enumerate()
         .map(|(i, o)| match o {
-            Ok(outcome) => outcome_dict(py, outcome, keyboard),
+            Ok(outcome) => {
+                // Only the runs Ctrl-C cut short are interrupted; the others completed.
+                let cut = keyboard && outcome.status == RunStatus::Interrupted;
+                outcome_dict(py, outcome, cut)
+            }
             Err(slung_core::SlungError::Interrupted { .. }) => Ok(py.None()),
             Err(e) => Err(errors::to_py_from(py, &e, Some(&format!("run {i}")))),
         })
@@ -188,17 +218,18 @@ impl Run {
     }
 
     /// Takes up to `steps` integration steps with the GIL released; returns whether the
-    /// run has finished. Ctrl-C stops the run (it is then finished, as interrupted) and
-    /// raises KeyboardInterrupt.
+    /// run has finished. Ctrl-C (looked for every 20 ms or so) stops the run (it is then
+    /// finished, as interrupted) and raises KeyboardInterrupt.
     fn advance(&mut self, py: Python<'_>, steps: usize) -> PyResult<bool> {
         let sim = self.sim()?;
         let mut left = steps;
+        let mut pacer = Pacer::default();
         while left > 0 {
-            let chunk = left.min(STOP_CHECK_STEPS);
-            left -= chunk;
-            if py.allow_threads(|| sim.advance(chunk)) {
+            let before = sim.steps_done();
+            if py.allow_threads(|| pacer.advance(sim, left)) {
                 return Ok(true);
             }
+            left -= sim.steps_done() - before;
             if left > 0 {
                 if let Err(e) = py.check_signals() {
                     sim.interrupt();
