@@ -73,3 +73,55 @@ def test_a_streamed_file_is_renamed_into_place_on_every_exit(tmp_path):
             temp.write_text("partial")
             raise KeyboardInterrupt
     assert (tmp_path / "run.h5").read_text() == "partial"
+
+
+def test_files_written_together_appear_together_or_not_at_all(tmp_path):
+    out = OutputDir(tmp_path).check()
+    out.write_text("metrics.json", "old")
+    with pytest.raises(KeyboardInterrupt):
+        with out.all_or_nothing():
+            out.write_text("figure.png", "new")
+            assert not (tmp_path / "figure.png").exists()  # not before the end
+            raise KeyboardInterrupt
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".slung-output", "metrics.json"]
+    assert (tmp_path / "metrics.json").read_text() == "old"
+    with out.all_or_nothing():
+        out.write_text("figure.png", "new")
+        out.write_text("metrics.json", "new")
+    assert (tmp_path / "metrics.json").read_text() == "new" and (tmp_path / "figure.png").exists()
+    assert [p.name for p in out.written] == ["metrics.json", "figure.png", "metrics.json"]
+
+
+def test_a_streamed_file_is_kept_even_if_the_command_then_fails(tmp_path):
+    out = OutputDir(tmp_path).check()
+    with pytest.raises(RuntimeError):
+        with out.all_or_nothing():
+            with out.streaming("run.h5") as temp:
+                temp.write_text("streamed")
+            raise RuntimeError
+    assert (tmp_path / "run.h5").read_text() == "streamed"
+
+
+def test_any_writer_gets_a_temporary_path_with_the_names_suffix(tmp_path):
+    out = OutputDir(tmp_path).check()
+    with out.writing("a.png") as temp:
+        assert temp.parent == tmp_path and temp.suffix == ".png" and temp.name != "a.png"
+        temp.write_bytes(b"png")
+    assert (tmp_path / "a.png").read_bytes() == b"png"
+
+
+def test_os_errors_and_bad_paths_become_output_errors(tmp_path, monkeypatch):
+    with pytest.raises(OutputError, match="bad"):
+        OutputDir(tmp_path / "bad\0name").check()
+    out = OutputDir(tmp_path / "o").check()
+    os.symlink(tmp_path / "elsewhere", tmp_path / "o" / "report.md")
+    with pytest.raises(OutputError, match="symbolic link"):
+        OutputDir(tmp_path / "o").check(["metrics.json", "report.md"])
+
+    def disk_full(self, data):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(type(tmp_path), "write_bytes", disk_full)
+    with pytest.raises(OutputError, match=r"a\.json: cannot write \(No space left on device\)"):
+        out.write_text("a.json", "{}")
+    assert [p.name for p in (tmp_path / "o").iterdir() if p.suffix != ".md"] == [".slung-output"]

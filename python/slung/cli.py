@@ -5,6 +5,7 @@ statuses."""
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 from collections.abc import Sequence
 
@@ -17,7 +18,8 @@ COMMANDS = (reproduce, run, demo, scenarios)
 
 EXIT_STATUSES = """exit status:
   0    every run ended ok
-  1    a run diverged, or its cable went slack under the rigid-cable model
+  1    a run diverged or lost its reference, or its cable went slack under the
+       rigid-cable model
   2    bad input, or a file or directory could not be read or written
   130  interrupted (Ctrl-C); what was kept is said on stderr"""
 
@@ -40,23 +42,44 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``slung`` console script; returns the exit status."""
+    """The ``slung`` command line (``argv``: its arguments); returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (SlungError, OSError) as exc:
-        print(f"slung {args.command}: error: {exc}", file=sys.stderr)
+    except (SlungError, OSError, MemoryError) as exc:
+        message = " ".join(str(exc).split()) or type(exc).__name__
+        print(f"slung {args.command}: error: {message}", file=sys.stderr)
         return 2
-    except Interrupted as exc:
-        kept = exc.results if exc.results is not None else ([exc.result] if exc.result else [])
-        done = sum(r is not None for r in kept)
-        print(f"slung {args.command}: interrupted; {done} run(s) had completed", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        print(f"slung {args.command}: interrupted; {kept(args, exc)}", file=sys.stderr)
         return 130
-    except KeyboardInterrupt:
-        print(f"slung {args.command}: interrupted", file=sys.stderr)
-        return 130
+
+
+def kept(args: argparse.Namespace, exc: KeyboardInterrupt) -> str:
+    """What an interrupted command kept: the runs that had completed (when it knows) and
+    the files written (a command puts its :class:`~slung.output.OutputDir` in
+    ``args.output``)."""
+    parts = []
+    if isinstance(exc, Interrupted) and exc.results is not None:
+        done = sum(r is not None for r in exc.results)
+        parts.append(f"{done} of {len(exc.results)} run(s) had completed")
+    out = getattr(args, "output", None)
+    if out is not None and out.written:
+        parts.append("wrote " + ", ".join(str(p) for p in out.written))
+    elif out is not None:
+        parts.append(f"nothing written to {out.path}")
+    return "; ".join(parts) or "nothing kept"
+
+
+def console() -> None:
+    """The ``slung`` console script: :func:`main`, then exit with its status."""
+    status = main()
+    # The interpreter's last collection walks every object that numpy and matplotlib made
+    # (0.3 s on a loaded machine, most of the time Ctrl-C may take): nothing needs it now.
+    gc.freeze()
+    sys.exit(status)
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console()

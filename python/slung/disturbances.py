@@ -42,8 +42,10 @@ __all__ = [
 DisturbanceKind = Literal["none", "constant", "pulses", "table"]
 DISTURBANCE_KINDS: tuple[str, ...] = ("none", "constant", "pulses", "table")
 
-MAX_PULSES = 1e6
-"""Most pulses a ``pulses`` disturbance may expect over its window (rate times window)."""
+MAX_PULSES = 1e5
+"""Most pulses a ``pulses`` disturbance may expect over its window (rate times window):
+a bound on the time (a few seconds) and the memory (about 40 MB) that generating and
+running them takes. The paper's rate, 0.5/s over 20 s, expects 10."""
 
 PAPER_CONSTANT_SCALE = (0.1, 0.05, 0.025)
 """The paper's constant disturbance bounds per axis [m/s^2] (Simulation 3)."""

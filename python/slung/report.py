@@ -11,8 +11,10 @@ renders the report (:func:`slung.render.render_report`). The paper's numbers are
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
+import threading
 import time
 import warnings
 from collections.abc import Callable, Mapping
@@ -28,6 +30,7 @@ from .control import Adaptive, Controller
 from .disturbances import Generated
 from .errors import SlackCableWarning
 from .evaluation import RunRecord, aggregate, evaluate, json_clean, seed_details
+from .output import OutputDir
 from .paper import PAPER_SIM, PAPER_TABLE2, PAPER_TABLE3, TABLE1_GAMMA
 from .progress import ProgressBar
 from .render import fmt_number, fmt_time, render_report
@@ -167,6 +170,10 @@ class Reproduction:
     timings: dict[str, float] = field(default_factory=dict)
     summary: str = ""
     claims: list[Claim] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)
+    """The runs of the paper's four scenarios (robust and adaptive, every seed) that did
+    not end ok, as ``label (seed, status)``: ``slung reproduce`` then exits with 1. The
+    runs with the paper's own settings and the variants are reported, not counted."""
 
 
 def _slim(result: Result) -> Result:
@@ -191,12 +198,13 @@ def _evaluate_keep(job: Job, result: Result, generated: Generated) -> RunRecord:
 
 
 def _execute(
-    plan: Plan, workers: int | None, progress: bool, figures_dir: Path | None
+    plan: Plan, workers: int | None, progress: bool, figures_dir: OutputDir | None
 ) -> tuple[dict[int, RunRecord], list[Path], float]:
     """Run every job: the reference runs first (their Results make the figures), then the
     rest in a background thread while the figures are drawn (plotting is single-threaded
     Python, the runs are not). Returns the records by ``id(job)``, the figure files and
-    the time spent drawing [s]."""
+    the time spent drawing [s]. Ctrl-C (which only this, the main, thread receives) or
+    any error while drawing stops the background runs before it propagates."""
     jobs = plan.jobs
     ref_jobs = [j for j in jobs if j.keep]
     rest_jobs = [j for j in jobs if not j.keep]
@@ -213,16 +221,20 @@ def _execute(
         ref_records = run_prepared(ref_prepared, _evaluate_keep, workers, prog(0))
         rest_progress = prog(len(ref_jobs))
         if figures_dir is not None:
-            figures_dir.mkdir(parents=True, exist_ok=True)
+            stop = threading.Event()
             with ThreadPoolExecutor(max_workers=1) as background:
                 pending = background.submit(
-                    run_prepared, rest_prepared, _evaluate_keep, workers, rest_progress
+                    run_prepared, rest_prepared, _evaluate_keep, workers, rest_progress, stop
                 )
-                t1 = time.perf_counter()
-                by_label = {j.label: r for j, r in zip(ref_jobs, ref_records)}
-                figure_files = write_figures(by_label, plan, figures_dir)
-                t_fig = time.perf_counter() - t1
-                rest_records = pending.result()
+                try:
+                    t1 = time.perf_counter()
+                    by_label = {j.label: r for j, r in zip(ref_jobs, ref_records)}
+                    figure_files = write_figures(by_label, plan, figures_dir)
+                    t_fig = time.perf_counter() - t1
+                    rest_records = pending.result()
+                except BaseException:
+                    stop.set()  # the background batch ends within ~20 ms
+                    raise
         else:
             rest_records = run_prepared(rest_prepared, _evaluate_keep, workers, rest_progress)
     pairs = zip([*ref_jobs, *rest_jobs], [*ref_records, *rest_records])
@@ -243,7 +255,9 @@ def _settings_document(plan: Plan) -> dict[str, Any]:
         "seed_runs_log_every": plan.log_every,
         "initial": step.initial.to_dict(),
         "plant": step.plant.to_dict(),
-        "controllers": {c: step.controller(c).to_dict() for c in CONTROLLERS},
+        "controllers": {c: step.controller(c).to_dict() for c in (*CONTROLLERS, *PAPER_PRESETS)},
+        "variants": {v: ctrl.to_dict() for v, ctrl in _variants().items()} if plan.variants else {},
+        "runs": {sc.name: sc.to_dict() for sc in [*plan.scenarios.values(), plan.scaled]},
         "metrics": {
             **step.metrics.to_dict(),
             "position": "step_info of each axis against its own step (the first leg in "
@@ -338,7 +352,7 @@ def _documents(
 
 
 def reproduce(
-    out: str | Path | None = "reproduce",
+    out: str | Path | OutputDir | None = "reproduce",
     *,
     seeds: int = 20,
     amplitude: float = 10.0,
@@ -349,9 +363,14 @@ def reproduce(
     log_every: int = 1,
     duration: float | None = None,
     stream: TextIO | None = None,
+    force: bool = False,
 ) -> Reproduction:
     """Run the paper's four scenarios with the robust and adaptive controllers and write
-    the report into ``out`` (None: write nothing).
+    the report into ``out`` (None: write nothing). ``out`` is checked before any run
+    (:class:`slung.output.OutputDir`: a non-empty directory that slung did not make is
+    refused unless ``force``); every file is written to a temporary name and all are
+    renamed into place together at the end, so an interrupted reproduction leaves the
+    directory as it was.
 
     Runs: each scenario once with each controller (the reference run; seed 0 for the
     random ones), and for the two random scenarios ``seeds`` more seeds (1..seeds) each;
@@ -368,6 +387,8 @@ def reproduce(
     """
     t0 = time.perf_counter()
     stream = stream or sys.stdout
+    if out is not None and not isinstance(out, OutputDir):
+        out = OutputDir(out, force=force)
     plan = make_plan(
         seeds=seeds,
         amplitude=amplitude,
@@ -376,32 +397,33 @@ def reproduce(
         log_every=log_every,
         duration=duration,
     )
-    out_dir = None if out is None else Path(out)
-    figures_dir = out_dir if figures else None
-    by_id, figure_files, t_fig = _execute(plan, workers, progress, figures_dir)
-    t_runs = time.perf_counter() - t0
-    by_label: dict[str, list[RunRecord]] = {}
-    for job in plan.jobs:
-        by_label.setdefault(job.label, []).append(by_id[id(job)])
-    metrics, extras, results = _documents(plan, by_label)
-
-    rep = Reproduction(json_clean(metrics), json_clean(extras), plan, results)
-    rep.claims = judge(rep.metrics, rep.extras, list(plan.scenarios), plan.context)
-    rep.timings["runs (with figures alongside)" if figure_files else "runs"] = t_runs
-    if figure_files:
-        rep.timings["figures"] = t_fig
-    rep.elapsed = time.perf_counter() - t0
+    out_dir = None if out is None else out.check(output_names(plan))
+    with contextlib.nullcontext() if out_dir is None else out_dir.all_or_nothing():
+        figures_dir = out_dir if figures else None
+        by_id, figure_files, t_fig = _execute(plan, workers, progress, figures_dir)
+        t_runs = time.perf_counter() - t0
+        by_label: dict[str, list[RunRecord]] = {}
+        for job in plan.jobs:
+            by_label.setdefault(job.label, []).append(by_id[id(job)])
+        metrics, extras, results = _documents(plan, by_label)
+        rep = Reproduction(json_clean(metrics), json_clean(extras), plan, results)
+        rep.claims = judge(rep.metrics, rep.extras, list(plan.scenarios), plan.context)
+        rep.failed = [
+            f"{job.label} (seed {by_id[id(job)].run.seed}, {by_id[id(job)].run.status})"
+            for job in plan.jobs
+            if job.label.split("/")[0] in plan.scenarios and by_id[id(job)].run.status != "ok"
+        ]
+        rep.timings["runs (with figures alongside)" if figure_files else "runs"] = t_runs
+        if figure_files:
+            rep.timings["figures"] = t_fig
+        rep.elapsed = time.perf_counter() - t0
+        if out_dir is not None:
+            out_dir.write_text("metrics.json", json.dumps(rep.metrics, indent=1) + "\n")
+            out_dir.write_text("extras.json", json.dumps(rep.extras, indent=1) + "\n")
+            out_dir.write_text("report.md", render_report(rep))
     if out_dir is not None:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        written = {
-            "metrics.json": json.dumps(rep.metrics, indent=1) + "\n",
-            "extras.json": json.dumps(rep.extras, indent=1) + "\n",
-            "report.md": render_report(rep),
-        }
-        for name, text in written.items():
-            (out_dir / name).write_text(text)
-        rep.files = [*figure_files, *(out_dir / f for f in written)]
-    rep.summary = summary(rep, out)
+        rep.files = list(out_dir.written)
+    rep.summary = summary(rep, None if out_dir is None else out_dir.path)
     stream.write(rep.summary + "\n")
     return rep
 
@@ -434,7 +456,14 @@ def summary(rep: Reproduction, out: str | Path | None) -> str:
 # --------------------------------------------------------------------------- figures
 
 
-def write_figures(records: Mapping[str, RunRecord], plan: Plan, out: Path) -> list[Path]:
+def output_names(plan: Plan) -> list[str]:
+    """The files :func:`reproduce` writes for ``plan``."""
+    figures = [f"{n}_{kind}.png" for n in plan.scenarios for kind in ("states", "inputs")]
+    figures.append("paper_preset_states.png")
+    return [*(figures if plan.figures else []), "metrics.json", "extras.json", "report.md"]
+
+
+def write_figures(records: Mapping[str, RunRecord], plan: Plan, out: OutputDir) -> list[Path]:
     """The per-scenario PNGs from the reference runs' records (by job label):
     ``NAME_states.png`` (paper Figs 2, 4, 6, 8), ``NAME_inputs.png`` (Figs 3, 5, 7, 9) and
     ``paper_preset_states.png``."""
@@ -447,27 +476,27 @@ def write_figures(records: Mapping[str, RunRecord], plan: Plan, out: Path) -> li
         draws = records[f"{name}/{CONTROLLERS[0]}"].draws
         pulses = [(p["start_s"], p["start_s"] + p["duration_s"]) for p in draws.get("pulses", [])]
         seed = f", seed {sc.seed}" if sc.random else ""
-        path = out / f"{name}_states.png"
+        with out.writing(f"{name}_states.png") as path:
+            plot_states(
+                runs,
+                title=f"{name}{seed}: positions and payload swing (cf. paper Fig. {fig_no})",
+                pulses=pulses,
+                path=path,
+            )
+        files.append(out.file(f"{name}_states.png"))
+        with out.writing(f"{name}_inputs.png") as path:
+            plot_inputs(
+                runs,
+                title=f"{name}{seed}: actuator states (cf. paper Fig. {fig_no + 1})",
+                path=path,
+            )
+        files.append(out.file(f"{name}_inputs.png"))
+    with out.writing("paper_preset_states.png") as path:
         plot_states(
-            runs,
-            title=f"{name}{seed}: positions and payload swing (cf. paper Fig. {fig_no})",
-            pulses=pulses,
+            {c: _kept(records[f"paper_preset/{c}"]) for c in PAPER_PRESETS},
+            title=f"step with the paper's Table 1 settings (gamma = {TABLE1_GAMMA:g}, no "
+            "limits, no swing feedback)",
             path=path,
         )
-        files.append(path)
-        path = out / f"{name}_inputs.png"
-        plot_inputs(
-            runs,
-            title=f"{name}{seed}: actuator states (cf. paper Fig. {fig_no + 1})",
-            path=path,
-        )
-        files.append(path)
-    path = out / "paper_preset_states.png"
-    plot_states(
-        {c: _kept(records[f"paper_preset/{c}"]) for c in PAPER_PRESETS},
-        title=f"step with the paper's Table 1 settings (gamma = {TABLE1_GAMMA:g}, no limits, "
-        "no swing feedback)",
-        path=path,
-    )
-    files.append(path)
+    files.append(out.file("paper_preset_states.png"))
     return files

@@ -19,6 +19,8 @@ the fourth point is a typo for a unit square traced anticlockwise, so we use (0,
 from __future__ import annotations
 
 import math
+import os
+import stat
 import sys
 import warnings
 from collections.abc import Callable, Sequence
@@ -43,6 +45,7 @@ else:  # pragma: no cover - exercised on Python < 3.11 only
 
 __all__ = [
     "CONTROLLER_NAMES",
+    "MAX_SCENARIO_BYTES",
     "PAPER",
     "Leg",
     "MetricsSpec",
@@ -253,6 +256,7 @@ class Scenario:
             "seed": self.seed,
             "amplitude": self.amplitude,
             "controllers": list(self.controllers),
+            "plant": self.plant.to_dict(),
             "reference": self.reference.to_dict(),
             "initial": self.initial.to_dict(),
             "settings": self.settings.to_dict(),
@@ -633,20 +637,54 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise _param_error(
-            "path",
-            source,
-            "a readable TOML scenario file",
-            f"cannot read scenario file ({exc.strerror})",
-            source,
-        ) from None
+
+    def refuse(expected: str, message: str) -> ParameterError:
+        return _param_error("path", source, expected, message, source)
+
+    text = _read_text(path, refuse)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise _param_error(
-            "path", source, "valid TOML", f"not valid TOML ({exc})", source
-        ) from None
+        raise refuse("valid TOML", f"not valid TOML ({exc})") from None
+    except RecursionError:
+        raise refuse("valid TOML", "not valid TOML (nested too deeply)") from None
     return scenario_from_dict(data, source)
+
+
+MAX_SCENARIO_BYTES = 8 << 20
+"""The largest scenario file read (8 MiB); a larger one is refused before parsing."""
+
+
+def _read_text(path: Path, refuse: Callable[[str, str], ParameterError]) -> str:
+    """The UTF-8 text of a regular file of at most :data:`MAX_SCENARIO_BYTES`. A FIFO or a
+    device (which could block or never end) is refused without reading from it."""
+    expected = "a readable TOML scenario file"
+    try:
+        # O_NONBLOCK: opening a FIFO must not wait for a writer.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise refuse(expected, f"cannot read scenario file ({exc.strerror})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise refuse(expected, "not a regular file (a directory, a FIFO or a device)")
+        chunks, size = [], 0
+        while size <= MAX_SCENARIO_BYTES:
+            chunk = os.read(fd, 1 << 20)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        raise refuse(expected, f"cannot read scenario file ({exc.strerror})") from None
+    finally:
+        os.close(fd)
+    data = b"".join(chunks)
+    if len(data) > MAX_SCENARIO_BYTES:
+        raise refuse(
+            f"a file of at most {MAX_SCENARIO_BYTES} bytes",
+            f"larger than {MAX_SCENARIO_BYTES >> 20} MiB",
+        )
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise refuse("UTF-8 text", f"not UTF-8 text (byte {exc.start}: {exc.reason})") from None

@@ -23,7 +23,9 @@ class Schedule:
     times: tuple[float, ...]
     values: tuple[tuple[float, ...], ...]
 
-    def __init__(self, times: Sequence[float], values: Any, name: str = "schedule") -> None:
+    def __init__(
+        self, times: Sequence[float] | np.ndarray, values: Any, name: str = "schedule"
+    ) -> None:
         self.times = check("disturbance.force.times", times, f"{name}.times")
         if isinstance(values, np.ndarray) and values.ndim == 1 and len(self.times) == 1:
             values = values.reshape(1, -1)
@@ -64,7 +66,7 @@ class Schedule:
         np.subtract.at(steps, index[1 + n :], scaled)
         totals = np.cumsum(steps, axis=0).tolist()
         rows = np.array([[math.ldexp(float(x), lowest) for x in row] for row in totals])
-        return cls(edges.tolist(), rows)
+        return cls(edges, rows)
 
     @property
     def width(self) -> int:

@@ -3,25 +3,30 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 NAME = "reproduce"
 
 
 def main(args: argparse.Namespace) -> int:
+    from ..output import OutputDir
     from ..report import reproduce
 
     if args.seeds < 1:
         raise SystemExit("slung reproduce: --seeds must be >= 1")
-    reproduce(
-        args.out,
+    args.output = OutputDir(args.out, force=args.force)  # reported if interrupted
+    rep = reproduce(
+        args.output,
         seeds=args.seeds,
         amplitude=args.amplitude,
         workers=args.workers,
         variants=not args.no_variants,
         progress=not args.quiet,
     )
-    return 0
+    for label in rep.failed:
+        print(f"slung reproduce: not ok: {label}", file=sys.stderr)
+    return 1 if rep.failed else 0
 
 
 def add_parser(sub: Any) -> None:
@@ -33,7 +38,10 @@ def add_parser(sub: Any) -> None:
         "and figures.",
     )
     p.add_argument(
-        "--out", default="reproduce", metavar="DIR", help="output directory (default: ./reproduce)"
+        "--out",
+        default="reproduce",
+        metavar="DIR",
+        help="output directory, new or made by slung (default: ./reproduce)",
     )
     p.add_argument(
         "--seeds",
@@ -55,4 +63,9 @@ def add_parser(sub: Any) -> None:
         "--no-variants", action="store_true", help="skip the variations of the adaptive law"
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into --out even if it is a non-empty directory slung did not make",
+    )
     p.set_defaults(func=main)

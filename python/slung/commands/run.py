@@ -11,6 +11,7 @@ from typing import Any
 
 from .. import __version__
 from ..errors import ParameterError
+from ..output import OutputDir
 from ..scenarios import Scenario, load_scenario, preset, shipped
 
 NAME = "run"
@@ -43,10 +44,12 @@ def main(args: argparse.Namespace) -> int:
 
     scenario = resolve(args.scenario)
     names = tuple(args.controller) if args.controller else scenario.controllers
-    for name in names:
-        scenario.controller(name)  # fail early on an unknown name
+    controllers = {name: scenario.controller(name) for name in names}  # unknown names fail
     seed = args.seed if args.seed is not None else scenario.seed
-    jobs = [Job(scenario, c, seed=seed, label=c, keep=True) for c in names]
+    outputs = [f"{scenario.name}_{kind}" for kind in ("states.png", "inputs.png", "metrics.json")]
+    out = OutputDir(args.out, force=args.force).check(outputs) if args.out else None
+    args.output = out  # what the CLI reports as written if interrupted
+    jobs = [Job(scenario, name, seed=seed, label=name, keep=True) for name in names]
     t0 = time.perf_counter()
     pairs: list[tuple[Result, Generated]] = run_many(jobs, workers=args.workers)
     elapsed = time.perf_counter() - t0
@@ -69,32 +72,26 @@ def main(args: argparse.Namespace) -> int:
                 + ", ".join(f"{v:.3f}" for v in residual)
             )
     print(f"\n{len(jobs)} run(s) in {elapsed:.1f} s")
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+    if out is not None:
         runs = {job.label: res for job, (res, _g) in zip(jobs, pairs)}
-        plot_states(
-            runs,
-            title=f"{scenario.name}: positions and payload swing",
-            path=out / f"{scenario.name}_states.png",
-        )
-        plot_inputs(
-            runs,
-            title=f"{scenario.name}: actuator states",
-            path=out / f"{scenario.name}_inputs.png",
-        )
+        ran = scenario.with_(controllers=names, seed=seed)
         doc = {
             "slung_version": __version__,
-            "scenario": scenario.to_dict(),
+            "scenario": ran.to_dict(),
+            "controllers": {name: ctrl.to_dict() for name, ctrl in controllers.items()},
             "runs": {
                 k: {**r.run.to_dict(), "extra": r.extra.to_dict(), "draws": r.draws}
                 for k, r in records.items()
             },
         }
-        (out / f"{scenario.name}_metrics.json").write_text(
-            json.dumps(json_clean(doc), indent=1) + "\n"
-        )
-        print(f"wrote {out}/{scenario.name}_states.png, _inputs.png, _metrics.json")
+        states, inputs, metrics = outputs
+        with out.all_or_nothing():
+            with out.writing(states) as path:
+                plot_states(runs, title=f"{scenario.name}: positions and payload swing", path=path)
+            with out.writing(inputs) as path:
+                plot_inputs(runs, title=f"{scenario.name}: actuator states", path=path)
+            out.write_text(metrics, json.dumps(json_clean(doc), indent=1) + "\n")
+        print("wrote " + ", ".join(str(p) for p in out.written))
     return 0 if all(res.status == "ok" for res, _g in pairs) else 1
 
 
@@ -118,6 +115,16 @@ def add_parser(sub: Any) -> None:
         help="controller preset to run instead of the file's (repeatable)",
     )
     p.add_argument("--seed", type=int, default=None, help="disturbance seed (random kinds)")
-    p.add_argument("--out", default=None, metavar="DIR", help="write figures and metrics here")
+    p.add_argument(
+        "--out",
+        default=None,
+        metavar="DIR",
+        help="write figures and metrics here (a new directory, or one slung made)",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into --out even if it is a non-empty directory slung did not make",
+    )
     p.add_argument("--workers", type=int, default=None, help="parallel runs")
     p.set_defaults(func=main)
