@@ -58,8 +58,9 @@ def valid_configs(draw: st.DrawFn) -> dict[str, Any]:
         "control_period": draw(st.integers(1, 4)) * dt,
         "log_every": draw(st.integers(1, 30)),
         "stop_on_slack": draw(st.booleans()),
-        "max_position": draw(floats(0.05, 200.0)),
-        "max_body_rate": draw(floats(0.5, 200.0)),
+        # Small bounds as often as large ones, so that the checks act in short runs.
+        "max_position": draw(st.one_of(floats(0.05, 1.0), floats(1.0, 200.0))),
+        "max_body_rate": draw(st.one_of(floats(0.5, 5.0), floats(5.0, 200.0))),
         "swing_limit": draw(floats(0.2, 1.55)),
         "lost_distance": draw(floats(0.05, 20.0)),
         "lost_time": draw(floats(0.01, 1.0)),
@@ -79,7 +80,7 @@ def valid_configs(draw: st.DrawFn) -> dict[str, Any]:
     }
     initial = {
         "position": draw(vector(-50.0, 50.0)),
-        "velocity": draw(vector(-3.0, 3.0)),
+        "velocity": draw(vector(-5.0, 5.0)),
         "euler": draw(vector(-0.8, 0.8)),
         "body_rate": draw(vector(-3.0, 3.0)),
         "swing": draw(vector(-1.2, 1.2, 2)),
