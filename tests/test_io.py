@@ -46,8 +46,11 @@ def closed_loop(duration: float = 1.5, **settings) -> dict:
 
 
 def diverging() -> dict:
-    """A run that diverges at about 0.9 s: the position bound is set inside the path."""
-    return closed_loop(2.0, max_position=0.5)
+    """A run that diverges at about 0.9 s: from 0.8 s a torque beyond what the rotors can
+    oppose spins the vehicle past the body-rate bound."""
+    run = closed_loop(2.0)
+    run["disturbance"] = Disturbance(torque=Schedule([0.0, 0.8], [[0, 0, 0], [40.0, 0, 0]]))
+    return run
 
 
 def assert_same_run(a: slung.Result, b: slung.Result) -> None:
@@ -425,7 +428,9 @@ def test_slung_reproduce_logs_saves_the_reference_runs(tmp_path, monkeypatch):
     from slung.cli import main
 
     result = simulate(**closed_loop(0.2))
-    fake = types.SimpleNamespace(results={"step": {"robust": result, "adaptive": result}})
+    fake = types.SimpleNamespace(
+        results={"step": {"robust": result, "adaptive": result}}, failed=[]
+    )
     monkeypatch.setattr(slung.report, "reproduce", lambda *a, **k: fake)
     assert main(["reproduce", "--out", str(tmp_path / "rep"), "--logs", "--quiet"]) == 0
     for controller in ("robust", "adaptive"):

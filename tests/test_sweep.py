@@ -89,7 +89,7 @@ def test_local_and_a_thread_pool_give_the_same_frame_whatever_the_chunks():
 
 def test_local_and_a_dask_cluster_of_two_processes_give_the_same_frame_to_the_bit():
     distributed = pytest.importorskip("distributed")
-    grid = {"plant.payload.mass": [0.5, 1.0], "settings.max_position": [100.0, 1.0], **SHORT}
+    grid = {"plant.payload.mass": [0.5, 1.0], "settings.max_body_rate": [100.0, 0.5], **SHORT}
     local = sweep("constant_disturbance", grid, seeds=2, controllers=("robust", "adaptive"))
     with (
         distributed.LocalCluster(
@@ -124,7 +124,7 @@ def test_local_and_a_dask_cluster_of_two_processes_give_the_same_frame_to_the_bi
 
 
 def test_a_failed_run_is_a_row_with_its_status_and_the_others_are_kept():
-    grid = {"settings.max_position": [100.0, 0.5, 100.0], "settings.duration": [2.0]}
+    grid = {"settings.max_body_rate": [100.0, 0.5, 100.0], "settings.duration": [2.0]}
     frame = sweep("step", grid)
     assert list(frame["status"]) == ["ok", "diverged", "ok"]
     failed = frame.iloc[1]
@@ -208,7 +208,7 @@ def test_the_sweep_command_writes_the_frame_and_a_heat_map(tmp_path, capsys):
     assert (out / "sweep_peak_swing_deg.png").stat().st_size > 10_000
     assert "6 runs (6 ok)" in capsys.readouterr().out
     # A diverged run makes the exit status 1; bad input 2.
-    argv = ["sweep", "step", "--param", "settings.max_position=0.5", "--quiet", "--force"]
+    argv = ["sweep", "step", "--param", "settings.max_body_rate=0.5", "--quiet", "--force"]
     assert main([*argv, "--param", "settings.duration=2", "--out", str(out)]) == 1
     assert main(["sweep", "step", "--param", "plant.payload.mas=1", "--out", str(out)]) == 2
     assert main(["sweep", "step", "--param", "plant.payload.mass", "--out", str(out)]) == 2

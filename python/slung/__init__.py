@@ -20,6 +20,7 @@ from .control import Adaptive, Controller, OpenLoop, paper_controller
 from .errors import (
     DivergenceError,
     Interrupted,
+    LostReferenceError,
     ParameterError,
     SimulationError,
     SimulationInterrupted,
@@ -49,6 +50,7 @@ __all__ = [
     "Interrupted",
     "Initial",
     "Limits",
+    "LostReferenceError",
     "Mode",
     "OpenLoop",
     "ParameterError",

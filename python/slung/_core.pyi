@@ -20,6 +20,7 @@ position [m] and ``[20+3n:23+3n]`` its velocity [m/s] (the free payload's state 
 slack; kept equal to the taut description while taut).
 """
 
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, TypedDict, final
 
@@ -81,14 +82,15 @@ def simulate(
     Returns:
         The outcome: ``fields`` (name -> numpy array of shape (N, *field shape); flags as
         booleans), ``schema`` (name -> ``unit``, ``labels``, ``shape``, ``flag``,
-        ``description``), ``status`` (``"ok"``, ``"diverged"``, ``"slack_cable"`` or
-        ``"interrupted"``), ``error`` (the :mod:`slung.errors` exception of a failure, not
-        raised, with ``time``, ``state``, ``value``; or None), ``keyboard_interrupt``
-        (Ctrl-C stopped the run), ``slack_time`` (first time [s] the tension was negative,
-        or None; a cable that can go slack: the first time it did), ``min_tension`` [N],
-        ``steps`` (integration steps taken), ``final_state`` (plant then controller
-        states) and ``cable_events`` (a cable that can go slack: each time it went slack
-        or taut again, as dicts of ``time`` [s], ``taut`` and ``energy_lost`` [J]).
+        ``description``), ``status`` (``"ok"``, ``"diverged"``, ``"lost"``,
+        ``"slack_cable"`` or ``"interrupted"``), ``error`` (the :mod:`slung.errors`
+        exception of a failure, not raised, with ``time``, ``state``, ``value``; or
+        None), ``keyboard_interrupt`` (Ctrl-C stopped the run), ``slack_time`` (first
+        time [s] the tension was negative, or None; a cable that can go slack: the first
+        time it did), ``min_tension`` [N], ``steps`` (integration steps taken),
+        ``final_state`` (plant then controller states) and ``cable_events`` (a cable that
+        can go slack: each time it went slack or taut again, as dicts of ``time`` [s],
+        ``taut`` and ``energy_lost`` [J]).
 
     Raises:
         slung.errors.ParameterError: the configuration is invalid (nothing was run), or
@@ -98,14 +100,18 @@ def simulate(
 def simulate_batch(
     configs: Sequence[Mapping[str, Any]],
     threads: int = 0,
+    stop: threading.Event | None = None,
 ) -> tuple[list[dict[str, Any] | None], bool]:
     """Run many configurations (each as for :func:`simulate`) across ``threads`` worker
-    threads (0: one per core), entirely in Rust with the GIL released.
+    threads (0: one per core), entirely in Rust with the GIL released. Every 20 ms the
+    calling thread looks for Ctrl-C (which only the main thread receives) and at
+    ``stop.is_set()`` (set by another thread to stop the batch as Ctrl-C would).
 
     Returns:
         The outcome of each configuration, in order, each exactly what :func:`simulate`
         returns for it alone (None for a run Ctrl-C kept from starting), and whether
-        Ctrl-C stopped the batch (running runs then end as interrupted).
+        Ctrl-C (or ``stop``) stopped the batch (running runs then end as interrupted,
+        with ``keyboard_interrupt`` set; runs that had completed are whole).
 
     Raises:
         slung.errors.ParameterError: a configuration is invalid; the message starts with

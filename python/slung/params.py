@@ -161,7 +161,9 @@ class Settings:
             duration (zero-order hold).
         log_every: record every n-th step (and the last one).
         stop_on_slack: raise SlackCableError when the cable goes slack instead of flagging.
-        max_position: |position| beyond which the run has diverged [m].
+        max_position: distance [m] on any axis from the box spanned by the initial position
+            and the reference position (the initial position alone without a reference)
+            beyond which the run has diverged.
         max_body_rate: |body rate| beyond which the run has diverged [rad/s].
         swing_limit: largest |theta_y| before the swing singularity [rad].
         max_log_bytes: largest log a run may keep in memory [bytes] (default 2 GiB).
@@ -169,6 +171,9 @@ class Settings:
             ``("position", "swing")``; None records every field. A field left out costs
             no memory; an unknown name is refused when the run is built, with the
             names the run logs.
+        lost_distance: distance from the reference [m] beyond which a run that gets no
+            closer to it for ``lost_time`` [s] ends as ``"lost"`` (runs with a reference).
+        lost_time: see ``lost_distance`` [s].
     """
 
     dt: float = default("settings.dt")
@@ -181,6 +186,8 @@ class Settings:
     swing_limit: float = default("settings.swing_limit")
     max_log_bytes: int = default("settings.max_log_bytes")
     channels: tuple[str, ...] | None = default("settings.channels")
+    lost_distance: float = default("settings.lost_distance")
+    lost_time: float = default("settings.lost_time")
 
     def __post_init__(self) -> None:
         check_fields(self, "settings", _own_fields(self))

@@ -28,6 +28,8 @@ class Status(str, enum.Enum):
     """Completed, nothing went wrong."""
     DIVERGED = "diverged"
     """A state became non-finite or left its bounds, or the swing reached its singularity."""
+    LOST = "lost"
+    """The vehicle stayed far from its reference without getting any closer to it."""
     SLACK_CABLE = "slack_cable"
     """The rigid cable's tension went negative: the model was invalid from then on (a
     cable that can go slack, ``Payload(cable="slack")``, does so with status OK)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -10,6 +11,7 @@ NAME = "reproduce"
 
 
 def main(args: argparse.Namespace) -> int:
+    from ..output import OutputDir
     from ..report import reproduce
 
     if args.seeds < 1:
@@ -18,8 +20,9 @@ def main(args: argparse.Namespace) -> int:
         from .._optional import need
 
         need("h5py", "io")  # before the runs, not after
+    args.output_dir = OutputDir(args.out, force=args.force)  # reported if interrupted
     rep = reproduce(
-        args.out,
+        args.output_dir,
         seeds=args.seeds,
         amplitude=args.amplitude,
         workers=args.workers,
@@ -28,7 +31,9 @@ def main(args: argparse.Namespace) -> int:
     )
     if args.logs:
         _save_logs(rep.results, Path(args.out) / "logs")
-    return 0
+    for label in rep.failed:
+        print(f"slung reproduce: not ok: {label}", file=sys.stderr)
+    return 1 if rep.failed else 0
 
 
 def _save_logs(results: dict[str, dict[str, Any]], folder: Path) -> None:
@@ -54,7 +59,10 @@ def add_parser(sub: Any) -> None:
         "and figures.",
     )
     p.add_argument(
-        "--out", default="reproduce", metavar="DIR", help="output directory (default: ./reproduce)"
+        "--out",
+        default="reproduce",
+        metavar="DIR",
+        help="output directory, new or made by slung (default: ./reproduce)",
     )
     p.add_argument(
         "--seeds",
@@ -82,4 +90,9 @@ def add_parser(sub: Any) -> None:
         "DIR/logs/<scenario>_<controller>.h5 (HDF5; needs slung[io])",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into --out even if it is a non-empty directory slung did not make",
+    )
     p.set_defaults(func=main)

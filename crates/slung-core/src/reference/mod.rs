@@ -66,6 +66,12 @@ impl ReferenceSample {
 pub trait Reference: Send + Sync + std::fmt::Debug {
     /// The reference at time `t` [s].
     fn sample(&self, t: f64) -> ReferenceSample;
+
+    /// The reference position at time `t` [m]: what the run's checks read (override it
+    /// where it is cheaper than a whole sample).
+    fn position(&self, t: f64) -> Vector3<f64> {
+        self.sample(t).position
+    }
 }
 
 /// Refuses times that are not strictly increasing.

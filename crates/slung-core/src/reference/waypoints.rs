@@ -97,10 +97,23 @@ impl WaypointReference {
     }
 }
 
+impl WaypointReference {
+    /// The waypoint that holds at time t.
+    #[inline]
+    fn index(&self, t: f64) -> usize {
+        self.times.partition_point(|&ti| ti <= t).max(1) - 1
+    }
+}
+
 impl Reference for WaypointReference {
     #[inline]
     fn sample(&self, t: f64) -> ReferenceSample {
-        let i = self.times.partition_point(|&ti| ti <= t).max(1) - 1;
+        let i = self.index(t);
         ReferenceSample::at_rest(self.positions[i], self.rotations[i], self.yaws[i])
+    }
+
+    #[inline]
+    fn position(&self, t: f64) -> Vector3<f64> {
+        self.positions[self.index(t)]
     }
 }
