@@ -6,7 +6,10 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 
 use crate::config::{python_float, Config, Field, Path, Range, Tagged, Visitor};
-use crate::control::{ControlLaw, Mssc, MsscConfig, OpenLoop, OpenLoopConfig};
+use crate::control::{
+    CascadedMssc, ControlLaw, Geometric, GeometricConfig, Mssc, MsscConfig, OpenLoop,
+    OpenLoopConfig, Pid, PidConfig, Structure,
+};
 use crate::error::{Result, SlungError};
 use crate::math::quat_from_euler;
 use crate::params::PlantParams;
@@ -379,8 +382,13 @@ impl Exogenous {
 pub enum ControllerSpec {
     /// A piecewise-constant actuator-rate schedule (or commands from outside).
     OpenLoop(OpenLoopConfig),
-    /// The robust or adaptive FT-MSSC tracking the reference.
+    /// The robust or adaptive FT-MSSC tracking the reference: six channels, or cascaded
+    /// (`structure`; by default the cascade for fixed rotors).
     Mssc(MsscConfig),
+    /// Geometric tracking on SE(3) (Lee, Leok & McClamroch), a baseline.
+    Geometric(GeometricConfig),
+    /// Cascaded PID, a baseline.
+    Pid(PidConfig),
 }
 
 impl Default for ControllerSpec {
@@ -390,18 +398,22 @@ impl Default for ControllerSpec {
 }
 
 impl Tagged for ControllerSpec {
-    const KINDS: &'static [&'static str] = &["open_loop", "mssc"];
+    const KINDS: &'static [&'static str] = &["open_loop", "mssc", "geometric", "pid"];
 
     fn kind(&self) -> &'static str {
         match self {
             ControllerSpec::OpenLoop(_) => "open_loop",
             ControllerSpec::Mssc(_) => "mssc",
+            ControllerSpec::Geometric(_) => "geometric",
+            ControllerSpec::Pid(_) => "pid",
         }
     }
 
     fn of_kind(kind: &str) -> Self {
         match kind {
             "mssc" => ControllerSpec::Mssc(MsscConfig::default()),
+            "geometric" => ControllerSpec::Geometric(GeometricConfig::default()),
+            "pid" => ControllerSpec::Pid(PidConfig::default()),
             _ => ControllerSpec::default(),
         }
     }
@@ -410,6 +422,8 @@ impl Tagged for ControllerSpec {
         match self {
             ControllerSpec::OpenLoop(c) => c.visit(v),
             ControllerSpec::Mssc(c) => c.visit(v),
+            ControllerSpec::Geometric(c) => c.visit(v),
+            ControllerSpec::Pid(c) => c.visit(v),
         }
     }
 
@@ -417,6 +431,8 @@ impl Tagged for ControllerSpec {
         match self {
             ControllerSpec::OpenLoop(c) => c.check(path),
             ControllerSpec::Mssc(c) => c.check(path),
+            ControllerSpec::Geometric(c) => c.check(path),
+            ControllerSpec::Pid(c) => c.check(path),
         }
     }
 }
@@ -424,7 +440,7 @@ impl Tagged for ControllerSpec {
 impl ControllerSpec {
     /// Whether the controller tracks a reference.
     pub fn needs_reference(&self) -> bool {
-        matches!(self, ControllerSpec::Mssc(_))
+        !matches!(self, ControllerSpec::OpenLoop(_))
     }
 
     /// The control law for `plant` (`reference`: the run's, present when needed).
@@ -433,12 +449,28 @@ impl ControllerSpec {
         plant: &Plant,
         reference: Option<Arc<dyn Reference>>,
     ) -> Result<Box<dyn ControlLaw>> {
+        let tracked = || reference.clone().ok_or_else(|| missing_reference(self));
         Ok(match self {
             ControllerSpec::OpenLoop(c) => Box::new(OpenLoop::new(c, plant)),
-            ControllerSpec::Mssc(c) => {
-                let reference = reference.ok_or_else(|| missing_reference(self))?;
-                Box::new(Mssc::new(c.clone(), reference, plant)?)
-            }
+            ControllerSpec::Mssc(c) => match (c.structure, plant.params.vehicle.tilt) {
+                (Structure::SixChannel, false) => {
+                    return Err(SlungError::invalid(
+                        "controller.structure",
+                        "'six_channel'",
+                        "'cascaded' or 'auto' for a vehicle with fixed rotors \
+                         (plant.vehicle.tilt = False): with fixed rotors B has rank 4 and the \
+                         six-channel design is ill posed",
+                    ))
+                }
+                (Structure::Cascaded, _) | (Structure::Auto, false) => {
+                    Box::new(CascadedMssc::new(c.clone(), tracked()?, plant)?)
+                }
+                (Structure::SixChannel | Structure::Auto, true) => {
+                    Box::new(Mssc::new(c.clone(), tracked()?, plant)?)
+                }
+            },
+            ControllerSpec::Geometric(c) => Box::new(Geometric::new(c.clone(), tracked()?, plant)?),
+            ControllerSpec::Pid(c) => Box::new(Pid::new(c.clone(), tracked()?, plant)?),
         })
     }
 }

@@ -2,7 +2,7 @@
 //! the chain formulas against an independent implementation, the paper's step for both
 //! laws, swing suppression, finite-time character, robustness to a constant force,
 //! adaptive-gain bounds, control rate vs integration step, the `paper` preset and the
-//! refusal of fixed rotors. Runs go through the public `simulate` entry point.
+//! six-channel design refused on fixed rotors. Runs go through the public `simulate` entry point.
 //!
 //! Measured values are printed (`cargo test -p slung-core --test control -- --nocapture`).
 
@@ -12,7 +12,7 @@ use common::{column, max_abs_diff, state_at};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 use slung_core::control::{
     evaluate_chains, AdaptiveConfig, AdaptiveTarget, Allocator, ChainGains, ChainInput,
-    ChainOutput, ChainPowers, Mssc, MsscConfig,
+    ChainOutput, ChainPowers, Mssc, MsscConfig, Structure,
 };
 use slung_core::plant::{ACT, RATE, VEL};
 use slung_core::reference::{Reference as Tracked, ReferenceSpec, Waypoints};
@@ -1256,22 +1256,30 @@ fn paper_preset_is_refused_without_allow_unproven_and_reported_with_it() {
 // 10. fixed rotors
 
 #[test]
-fn fixed_rotors_are_refused_with_a_clear_error() {
-    let mut cfg = paper_step(MsscConfig::default());
+fn fixed_rotors_take_the_cascade_and_refuse_the_six_channel_design() {
+    // The default structure picks the cascade for fixed rotors (docs/control.md §12; its
+    // flights are in tests/quadrotor.rs); the six-channel design, asked for, is refused.
+    let mut cfg = paper_step(MsscConfig {
+        structure: Structure::SixChannel,
+        ..MsscConfig::default()
+    });
     cfg.plant.vehicle.tilt = false;
     match simulate(cfg.clone()) {
         Err(SlungError::InvalidParameter { name, expected, .. }) => {
-            assert_eq!(name, "plant.vehicle.tilt");
-            assert!(expected.contains("fully actuated"), "{expected}");
+            assert_eq!(name, "controller.structure");
+            assert!(expected.contains("fixed rotors"), "{expected}");
         }
         other => panic!(
-            "expected InvalidParameter naming vehicle.tilt, got {:?}",
+            "expected InvalidParameter naming controller.structure, got {:?}",
             other.map(|o| o.failure)
         ),
     }
-    let plant = Plant::new(cfg.plant).unwrap();
+    let plant = Plant::new(cfg.plant.clone()).unwrap();
     assert!(matches!(
         Mssc::new(MsscConfig::default(), hold_ref(TARGET), &plant),
         Err(SlungError::InvalidParameter { ref name, .. }) if name == "plant.vehicle.tilt"
     ));
+    cfg.controller = ControllerSpec::Mssc(MsscConfig::default());
+    cfg.settings.duration = 1.0;
+    assert!(simulate(cfg).unwrap().failure.is_none());
 }

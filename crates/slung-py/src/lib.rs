@@ -65,7 +65,9 @@ fn validate_config(
     let normalised = core_to_value(&run);
     let violations = match &run.controller {
         ControllerSpec::Mssc(c) => c.theory_violations(),
-        ControllerSpec::OpenLoop(_) => Vec::new(),
+        ControllerSpec::OpenLoop(_) | ControllerSpec::Geometric(_) | ControllerSpec::Pid(_) => {
+            Vec::new()
+        }
     };
     let sim = slung_core::Simulation::new(run).map_err(|e| {
         with_file(errors::with_given_value(

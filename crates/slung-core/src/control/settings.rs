@@ -19,6 +19,21 @@ pub enum MassModel {
 }
 choice!(MassModel { Vehicle = "vehicle", Total = "total", CableAware = "cable_aware" });
 
+/// Which FT-MSSC design runs (docs/control.md §12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Structure {
+    /// Six channels on a vehicle with tilting rotors, the cascade on one with fixed rotors.
+    #[default]
+    Auto,
+    /// The paper's design: six independent chains (x, y, z, roll, pitch, yaw); needs
+    /// tilting rotors.
+    SixChannel,
+    /// Translation chains give a desired acceleration, hence a thrust vector and an attitude
+    /// reference that the attitude chains track: for fixed rotors (rank-4 input).
+    Cascaded,
+}
+choice!(Structure { Auto = "auto", SixChannel = "six_channel", Cascaded = "cascaded" });
+
 /// The form of the adaptive term added to each finite-time gain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum AdaptiveForm {
@@ -167,6 +182,11 @@ pub struct MsscConfig {
     /// Null-space pull toward the preferred actuator state K_n [1/s].
     pub null_space_gain: f64,
     pub mass_model: MassModel,
+    /// Six channels or the cascade (for fixed rotors).
+    pub structure: Structure,
+    /// Linear gains of the cascade's attitude chains [1/s] (the six-channel design uses
+    /// `k` for every channel).
+    pub attitude_k: [f64; 3],
     /// The adaptive law; `None` is the robust controller.
     pub adaptive: Option<AdaptiveConfig>,
     /// Accept values outside the theory's conditions (the paper's own Table 1).
@@ -187,6 +207,10 @@ impl Default for MsscConfig {
             swing_gain: 2.0,
             null_space_gain: 1.0,
             mass_model: MassModel::CableAware,
+            structure: Structure::Auto,
+            // The attitude loop is the cascade's inner loop: faster than the translation's
+            // velocity level (k_2 = 6/s) that it serves (docs/control.md §12).
+            attitude_k: [10.0, 25.0, 60.0],
             adaptive: None,
             allow_unproven: false,
         }
@@ -289,6 +313,22 @@ impl Config for MsscConfig {
         v.choice(
             &Field::plain("mass_model", "M_nom of the translational channels"),
             &mut self.mass_model,
+        )?;
+        v.choice(
+            &Field::plain(
+                "structure",
+                "'six_channel' (tilting rotors), 'cascaded' (fixed rotors) or 'auto': by the vehicle",
+            ),
+            &mut self.structure,
+        )?;
+        v.numbers(
+            &Field::new(
+                "attitude_k",
+                R::POSITIVE,
+                "1/s",
+                "linear gains of the cascade's attitude chains",
+            ),
+            &mut self.attitude_k,
         )?;
         v.optional_table(
             &Field::plain("adaptive", "the adaptive law; None: the robust controller"),
