@@ -128,11 +128,12 @@ def test_usage_errors():
 
 
 def test_a_fifth_file_is_shipped_listed_and_run_by_name(five, capsys):
-    assert shipped() == (*PAPER, "hop")
+    others = sorted({p.stem for p in five.glob("*.toml")} - set(PAPER))
+    assert "hop" in others and shipped() == (*PAPER, *others)
     assert main(["scenarios"]) == 0
     listing = capsys.readouterr().out.splitlines()
-    assert [line.split()[0] for line in listing] == [*PAPER, "hop"]
-    assert listing[-1].split()[1] == str(five / "hop.toml")
+    assert [line.split()[0] for line in listing] == [*PAPER, *others]
+    assert dict(line.split() for line in listing)["hop"] == str(five / "hop.toml")
 
     assert main(["run", "hop", "--controller", "robust"]) == 0
     text = capsys.readouterr().out

@@ -183,10 +183,13 @@ CASES = [
     ),
     ("unknown preset", lambda: Controller.preset("pid"), "preset", "robust", "adaptive", "paper"),
     (
-        "tilt=False with a Controller",
-        lambda: closed_loop(plant=Plant(vehicle=Vehicle(tilt=False))),
-        "plant.vehicle.tilt",
-        "tilting rotors",
+        "tilt=False with the six-channel design",
+        lambda: closed_loop(
+            plant=Plant(vehicle=Vehicle(tilt=False)),
+            controller=Controller(structure="six_channel"),
+        ),
+        "controller.structure",
+        "fixed rotors",
     ),
     (
         "closed loop without a reference",
@@ -256,9 +259,9 @@ def raw(**blocks):
         (raw(bogus=1), "bogus", "unknown key 'bogus' in the configuration"),
         (raw(controller={"kind": "open_loop", "schedul": {}}), "controller.schedul", "schedule"),
         (
-            raw(controller={"kind": "pid"}),
+            raw(controller={"kind": "lqr"}),
             "controller.kind",
-            "controller.kind = 'pid': expected one of 'open_loop', 'mssc'",
+            "controller.kind = 'lqr': expected one of 'open_loop', 'mssc', 'geometric', 'pid'",
         ),
         (
             raw(plant={"vehicle": {"inertia": [1.0, 2.0]}}),

@@ -179,7 +179,7 @@ def test_the_json_schema_lists_every_block_with_bounds_and_units():
         "default": 5.0,
     }
     kinds = doc["properties"]["controller"]["properties"]["kind"]["enum"]
-    assert kinds == ["open_loop", "mssc"]
+    assert kinds == ["open_loop", "mssc", "geometric", "pid"]
     assert len(FIELDS) > 60
 
 

@@ -1,6 +1,6 @@
-"""slung: a multirotor with tilting rotors carrying a cable-slung payload, integrated with
-fixed-step RK4 in Rust, and the robust and adaptive finite-time multi-surface sliding mode
-controllers (FT-MSSC) of the paper.
+"""slung: a multirotor (tilting or fixed rotors) carrying a cable-slung payload, integrated
+with fixed-step RK4 in Rust, the robust and adaptive finite-time multi-surface sliding mode
+controllers (FT-MSSC) of the paper, and two baselines (geometric, PID).
 
 Three lines run the paper's step scenario::
 
@@ -11,7 +11,7 @@ Three lines run the paper's step scenario::
 
 from ._core import __version__
 from .batch import simulate_batch
-from .control import Adaptive, Controller, OpenLoop, paper_controller
+from .control import Adaptive, Controller, Geometric, OpenLoop, Pid, paper_controller
 from .errors import (
     DivergenceError,
     Interrupted,
@@ -35,12 +35,14 @@ __all__ = [
     "Controller",
     "Disturbance",
     "DivergenceError",
+    "Geometric",
     "Interrupted",
     "Initial",
     "Limits",
     "OpenLoop",
     "ParameterError",
     "Payload",
+    "Pid",
     "Plant",
     "Result",
     "Schedule",

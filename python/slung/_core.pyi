@@ -121,8 +121,9 @@ def validate_config(config: Mapping[str, Any], source: str | None = None) -> dic
 def defaults() -> dict[str, Any]:
     """The default parameters of every configuration block, as plain dicts: ``plant``
     (``vehicle``, ``payload``, ``limits``, ``gravity`` [m/s^2]), ``settings``,
-    ``initial``, ``controller`` (the FT-MSSC's fields), ``adaptive`` and
-    ``nominal_hover_speed`` (the paper's 29,700 rpm in rad/s)."""
+    ``initial``, ``controller`` (the FT-MSSC's fields), ``adaptive``, ``geometric`` and
+    ``pid`` (the baselines' fields) and ``nominal_hover_speed`` (the paper's 29,700 rpm in
+    rad/s)."""
 
 def schema() -> list[dict[str, Any]]:
     """Every field of the run configuration, depth first: ``path``, ``kind``, ``min``,

@@ -21,7 +21,7 @@ from .result import Result
 from .sim import run_config
 
 if TYPE_CHECKING:
-    from .control import Controller
+    from .control import Feedback
     from .disturbances import Generated
     from .params import Settings
     from .scenarios import Scenario
@@ -129,12 +129,13 @@ def simulate_batch(
 
 @dataclass
 class Job:
-    """One run: ``scenario`` with ``controller`` (a preset name or a Controller), the
+    """One run: ``scenario`` with ``controller`` (a name of
+    :data:`slung.scenarios.CONTROLLER_NAMES`, or a controller object), the
     disturbance ``seed`` (None: the scenario's), optional ``settings`` and ``amplitude``
     overrides; ``label`` names it in reports; ``keep`` keeps its Result for figures."""
 
     scenario: Scenario
-    controller: str | Controller
+    controller: str | Feedback
     seed: int | None = None
     settings: Settings | None = None
     amplitude: float | None = None
@@ -142,7 +143,7 @@ class Job:
     keep: bool = False
 
 
-Prepared = tuple[Job, "Controller", "Generated"]
+Prepared = tuple[Job, "Feedback", "Generated"]
 """A job with its controller and disturbance built (see :func:`prepare`)."""
 
 

@@ -9,10 +9,10 @@ import sys
 from collections.abc import Sequence
 
 from . import __version__
-from .commands import demo, reproduce, run, scenarios
+from .commands import compare, demo, reproduce, run, scenarios
 from .errors import Interrupted, SlungError
 
-COMMANDS = (reproduce, run, demo, scenarios)
+COMMANDS = (reproduce, compare, run, demo, scenarios)
 """The subcommand modules, in the order ``slung --help`` lists them."""
 
 EXIT_STATUSES = """exit status:
@@ -25,7 +25,8 @@ EXIT_STATUSES = """exit status:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="slung",
-        description="Multirotor with a slung payload: reproduce the paper, run scenarios.",
+        description="Multirotor with a slung payload: reproduce the paper, compare the "
+        "controllers, run scenarios.",
         epilog=EXIT_STATUSES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

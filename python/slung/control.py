@@ -1,13 +1,15 @@
-"""Controller settings: the robust and adaptive FT-MSSC (paper §2.3-2.4, docs/spec.md §5),
-named presets, and the open-loop input schedule. Fields, defaults and ranges are the
-core's schema (:mod:`slung.schema`)."""
+"""Controller settings: the robust and adaptive FT-MSSC (paper §2.3-2.4, docs/spec.md §5;
+six channels, or cascaded for fixed rotors, docs/control.md §12), named presets, the two
+baselines (geometric tracking on SE(3) and cascaded PID, docs/control.md §13), and the
+open-loop input schedule. Fields, defaults and ranges are the core's schema
+(:mod:`slung.schema`)."""
 
 from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, fields, replace
-from typing import Any, Literal
+from typing import Any, Literal, Union
 
 from . import _core
 from .errors import TheoryWarning, parameter_error
@@ -17,13 +19,18 @@ from .schema import check_fields, default
 AdaptiveForm = Literal["spec", "paper"]
 AdaptiveTarget = Literal["finite_time_gain", "switching_gain", "both"]
 MassModel = Literal["vehicle", "total", "cable_aware"]
+Structure = Literal["auto", "six_channel", "cascaded"]
 
 _MSSC = "mssc"
 
 
-def _default(name: str) -> Any:
-    value = default(f"controller.{name}@{_MSSC}")
+def _kind_default(kind: str, name: str) -> Any:
+    value = default(f"controller.{name}@{kind}")
     return tuple(value) if isinstance(value, list) else value
+
+
+def _default(name: str) -> Any:
+    return _kind_default(_MSSC, name)
 
 
 def _adaptive_default(name: str) -> Any:
@@ -65,7 +72,8 @@ class Adaptive:
 
 @dataclass
 class Controller:
-    """The FT-MSSC on all six channels (x, y, z, roll, pitch, yaw). Defaults are
+    """The FT-MSSC: on all six channels (x, y, z, roll, pitch, yaw) for tilting rotors, or
+    cascaded for fixed rotors (``structure``; docs/control.md §12). Defaults are
     docs/spec.md §5's.
 
     Attributes:
@@ -81,6 +89,11 @@ class Controller:
         null_space_gain: pull of the actuators toward trim in B's null space K_n [1/s].
         mass_model: ``"cable_aware"``, ``"vehicle"`` or ``"total"`` (M_nom of
             docs/spec.md §5).
+        structure: ``"auto"`` (six channels on a vehicle with tilting rotors, the cascade
+            on one with fixed rotors), ``"six_channel"`` or ``"cascaded"`` (either vehicle;
+            tilts held at zero).
+        attitude_k: linear gains of the cascade's attitude chains [1/s] (the six-channel
+            design uses ``k`` on every channel).
         adaptive: the adaptive law, or None for the robust controller.
         allow_unproven: run settings that break the theorem's conditions (the paper's).
 
@@ -100,6 +113,8 @@ class Controller:
     swing_gain: float = _default("swing_gain")
     null_space_gain: float = _default("null_space_gain")
     mass_model: MassModel = _default("mass_model")
+    structure: Structure = _default("structure")
+    attitude_k: tuple[float, float, float] = _default("attitude_k")
     adaptive: Adaptive | None = None
     allow_unproven: bool = _default("allow_unproven")
     violations: tuple[str, ...] = field(default=(), init=False, repr=False, compare=False)
@@ -177,6 +192,101 @@ def paper_controller(adaptive: bool = False) -> Controller:
         adaptive=Adaptive(form="paper") if adaptive else None,
         allow_unproven=True,
     )
+
+
+_GEOMETRIC = "geometric"
+_PID = "pid"
+
+
+class _Baseline:
+    """What the baselines share: field checks, the configuration block, copies."""
+
+    KIND = ""
+
+    def __post_init__(self) -> None:
+        check_fields(self, "controller", [f.name for f in fields(self)], self.KIND)  # type: ignore[arg-type]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[controller]`` block's fields (without its ``kind``)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}  # type: ignore[arg-type]
+
+    def config(self) -> dict[str, Any]:
+        """The ``controller`` block of a run configuration."""
+        return {"kind": self.KIND, **self.to_dict()}
+
+    def with_(self, **changes: Any) -> Any:
+        """A copy with some settings changed."""
+        return replace(self, **changes)  # type: ignore[type-var]
+
+
+@dataclass
+class Geometric(_Baseline):
+    """Geometric tracking control on SE(3) (Lee, Leok & McClamroch, CDC 2010), the
+    baseline most multirotor simulators ship, with the reference's feed-forward
+    (docs/control.md §13). On a vehicle with tilting rotors the tilts are held at zero.
+
+    Attributes:
+        k_x: position gain per unit mass [1/s^2].
+        k_v: velocity gain per unit mass [1/s].
+        k_r: attitude gain k_R per unit inertia [1/s^2].
+        k_omega: angular-rate gain k_Omega per unit inertia [1/s].
+        v_max: limit on the velocity command's feedback part [m/s] (as the FT-MSSC's).
+        a_max: limit on the acceleration command's feedback part [m/s^2].
+        swing_gain: payload-offset feedback k_s at the velocity level [1/s]; 0 = off.
+        servo_gain: gain of the servo from commanded rotor speeds to rotor-speed rates
+            [1/s].
+    """
+
+    KIND = _GEOMETRIC
+
+    k_x: float = _kind_default(_GEOMETRIC, "k_x")
+    k_v: float = _kind_default(_GEOMETRIC, "k_v")
+    k_r: float = _kind_default(_GEOMETRIC, "k_r")
+    k_omega: float = _kind_default(_GEOMETRIC, "k_omega")
+    v_max: float = _kind_default(_GEOMETRIC, "v_max")
+    a_max: float = _kind_default(_GEOMETRIC, "a_max")
+    swing_gain: float = _kind_default(_GEOMETRIC, "swing_gain")
+    servo_gain: float = _kind_default(_GEOMETRIC, "servo_gain")
+
+
+@dataclass
+class Pid(_Baseline):
+    """Cascaded PID, the practitioner's baseline (docs/control.md §13): a position PID
+    with anti-windup gives an acceleration command, an attitude PD on the ZYX Euler
+    angles tracks its direction. On a vehicle with tilting rotors the tilts are held at
+    zero.
+
+    Attributes:
+        k_p: velocity command per metre of position error [1/s].
+        k_v: acceleration command per m/s of velocity error [1/s].
+        k_i: acceleration command per m s of integrated position error [1/s^3].
+        integral_limit: largest |integral term| [m/s^2].
+        k_att: attitude gain per unit inertia [1/s^2].
+        k_rate: angular-rate gain per unit inertia [1/s].
+        v_max: limit on the velocity command's feedback part [m/s] (as the FT-MSSC's).
+        a_max: limit on the acceleration command's feedback part [m/s^2].
+        swing_gain: payload-offset feedback k_s at the velocity level [1/s]; 0 = off.
+        servo_gain: gain of the servo from commanded rotor speeds to rotor-speed rates
+            [1/s].
+    """
+
+    KIND = _PID
+
+    k_p: float = _kind_default(_PID, "k_p")
+    k_v: float = _kind_default(_PID, "k_v")
+    k_i: float = _kind_default(_PID, "k_i")
+    integral_limit: float = _kind_default(_PID, "integral_limit")
+    k_att: float = _kind_default(_PID, "k_att")
+    k_rate: float = _kind_default(_PID, "k_rate")
+    v_max: float = _kind_default(_PID, "v_max")
+    a_max: float = _kind_default(_PID, "a_max")
+    swing_gain: float = _kind_default(_PID, "swing_gain")
+    servo_gain: float = _kind_default(_PID, "servo_gain")
+
+
+Feedback = Union[Controller, Geometric, Pid]
+"""A law that tracks a reference."""
+FEEDBACK: tuple[type, ...] = (Controller, Geometric, Pid)
 
 
 @dataclass

@@ -25,6 +25,8 @@ from .batch import Job
 from .disturbances import Generated
 from .metrics import (
     STEP_INFO_KEYS,
+    control_effort,
+    delivered_time,
     saturation_fraction,
     step_info,
     swing_stats,
@@ -37,7 +39,9 @@ from .scenarios import Leg, Scenario
 __all__ = [
     "AXES",
     "LOST_ERROR_M",
+    "RESIDUAL_WINDOW_S",
     "STATUSES",
+    "ComparisonFigures",
     "LegFigures",
     "RunDetails",
     "RunFigures",
@@ -45,6 +49,7 @@ __all__ = [
     "StepInfo",
     "SwingFigures",
     "aggregate",
+    "compare_figures",
     "evaluate",
     "json_clean",
     "lookup",
@@ -357,6 +362,117 @@ def evaluate(job: Job, result: Result, generated: Generated) -> RunRecord:
         peak_attitude_deg=np.degrees(np.abs(euler).max(axis=0)).tolist() if k else [],
     )
     return RunRecord(run, extra, generated.draws)
+
+
+# --------------------------------------------------------------------------- comparison
+
+RESIDUAL_WINDOW_S = 2.0
+"""The comparison's residual swing is the largest swing over the last this many seconds
+of a run [s]."""
+
+
+@dataclass
+class ComparisonFigures:
+    """What ``slung compare`` measures of one run (docs/control.md §14). A step scenario
+    (one with legs: targets held) has an arrival and a delivered time and no tracking
+    error; a curve the tracking error and neither time. NaN: undefined or never.
+
+    Attributes:
+        kind: ``"step"`` or ``"curve"``.
+        arrival_s: the latest axis settling time into the settling band, from the step [s]
+            (several moving legs: their mean, each from its own start).
+        delivered_s: the time from which the position is in that band and the swing
+            below the swing band for good [s], likewise.
+        tracking_rms_m: position RMS error against the reference over t >= the scenario's
+            ``metrics.tracking_from`` [m].
+        peak_swing_deg: largest of |θx| and |θy| over the run [deg].
+        residual_swing_deg: largest of |θx| and |θy| over the last
+            :data:`RESIDUAL_WINDOW_S` of the run [deg].
+        effort: :func:`slung.metrics.control_effort` of the applied rates U.
+        saturation_pct: samples at which a limit bound an actuator [%].
+    """
+
+    status: str
+    kind: str
+    end_time_s: float
+    arrival_s: float
+    delivered_s: float
+    tracking_rms_m: float
+    peak_swing_deg: float
+    residual_swing_deg: float
+    effort: float
+    saturation_pct: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _rate_limits(result: Result, scenario: Scenario) -> np.ndarray:
+    """Each actuator's rate limit, as the plant has it (fixed tilts: 0)."""
+    n = result.n_rotors
+    lim = scenario.plant.limits
+    tilt = lim.tilt_rate_max if scenario.plant.vehicle.tilt else 0.0
+    return np.concatenate([np.full(2 * n, tilt), np.full(n, lim.omega_rate_max)])
+
+
+def _mean_over_moving_legs(scenario: Scenario, values: list[float]) -> float:
+    moving = [v for v, leg in zip(values, scenario.legs) if leg.origin != leg.target]
+    return math.nan if not moving or any(math.isnan(v) for v in moving) else float(np.mean(moving))
+
+
+def compare_figures(job: Job, result: Result) -> ComparisonFigures:
+    """The comparison's figures of one run (see :class:`ComparisonFigures`), over the
+    run's finite samples."""
+    sc = job.scenario
+    k = _finite_prefix(result)
+    t, pos, swing = result.t[:k], result.position[:k], result.swing[:k]
+    nan = math.nan
+    if k < 2:
+        kind = "step" if sc.legs else "curve"
+        return ComparisonFigures(str(result.status), kind, 0.0, nan, nan, nan, nan, nan, nan, nan)
+    swing_deg = np.degrees(np.abs(swing)).max(axis=1)
+    arrival = delivered = rms = nan
+    if sc.legs:
+        kind = "step"
+        metrics = sc.metrics
+        arrivals, deliveries = [], []
+        for leg, figures in zip(sc.legs, _legs(sc, t, pos)):
+            arrivals.append(figures.arrival_s)
+            sel = (t >= leg.start - 1e-12) & (t <= leg.end + 1e-12)
+            deliveries.append(
+                delivered_time(
+                    t[sel] - leg.start,
+                    pos[sel],
+                    leg.target,
+                    swing[sel],
+                    origin=leg.origin,
+                    settling_threshold=metrics.settling_threshold,
+                    position_band=metrics.position_band,
+                    swing_band_deg=metrics.swing_band_deg,
+                )
+                if sel.sum() >= 2
+                else nan
+            )
+        arrival = _mean_over_moving_legs(sc, arrivals)
+        delivered = _mean_over_moving_legs(sc, deliveries)
+    else:
+        kind = "curve"
+        sel = t >= sc.metrics.tracking_from
+        if sel.sum() >= 2:
+            rms = tracking_rms(t[sel], pos[sel], result.reference[:k][sel])
+    u = np.asarray(result.u[:k], dtype=float)
+    return ComparisonFigures(
+        status=str(result.status),
+        kind=kind,
+        end_time_s=float(t[-1]),
+        arrival_s=arrival,
+        delivered_s=delivered,
+        tracking_rms_m=rms,
+        peak_swing_deg=float(swing_deg.max()),
+        residual_swing_deg=float(swing_deg[t >= t[-1] - RESIDUAL_WINDOW_S].max()),
+        effort=control_effort(u, _rate_limits(result, sc)),
+        saturation_pct=100.0 * saturation_fraction(result.saturated[:k]),
+    )
 
 
 # --------------------------------------------------------------------------- statistics

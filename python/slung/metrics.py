@@ -1,5 +1,5 @@
-"""Performance metrics for simulated runs (docs/spec.md §7): step-response figures and swing
-statistics.
+"""Performance metrics for simulated runs (docs/spec.md §7): step-response figures, swing
+statistics, the delivered time and the control effort (docs/control.md §14).
 
 Pure numpy. Every function takes sampled signals (one sample per time in ``t``) and returns
 plain floats, so results serialise to JSON directly.
@@ -10,10 +10,14 @@ Step-response figures follow MATLAB's ``stepinfo`` as documented from **R2021b**
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
     "STEP_INFO_KEYS",
+    "control_effort",
+    "delivered_time",
     "min_value",
     "saturation_fraction",
     "step_info",
@@ -352,3 +356,72 @@ def min_value(x) -> float:
     """
     x = _vector("x", np.ravel(np.asarray(x, dtype=float)))
     return float(x.min())
+
+
+def delivered_time(
+    t,
+    position,
+    target,
+    swing,
+    *,
+    origin,
+    settling_threshold: float = 0.02,
+    position_band: float = 0.02,
+    swing_band_deg: float = 1.0,
+) -> float:
+    """When a delivery is done: the first time [s, on ``t``'s axis] from which, for good,
+    every axis of the vehicle is inside its band around ``target`` and the payload is
+    still, ``max(|θx|, |θy|) <= swing_band_deg``.
+
+    A moving axis (``target != origin``) has the relative band ``settling_threshold *
+    |target - origin|`` (step_info's SettlingTime), an axis that does not move the absolute
+    ``position_band`` [m]. Each condition's time is the band-edge crossing after its last
+    sample outside, linearly interpolated as in :func:`step_info`; the delivery time is the
+    latest of them (all hold from then on). NaN if some condition still fails at the last
+    sample.
+
+    ``position`` (N, 3) [m], ``target`` and ``origin`` (3,) [m], ``swing`` (N, 2) [rad].
+    """
+    t = _vector("t", t, min_len=2)
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("t must be strictly increasing")
+    p = np.asarray(position, dtype=float)
+    theta = np.asarray(swing, dtype=float)
+    if p.shape != (t.size, 3) or theta.shape != (t.size, 2):
+        raise ValueError(
+            f"position must be (N, 3) and swing (N, 2) with N = {t.size}, "
+            f"got {p.shape} and {theta.shape}"
+        )
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(theta))):
+        raise ValueError("position and swing must be finite")
+    goal = np.asarray(target, dtype=float)
+    start = np.asarray(origin, dtype=float)
+    times = []
+    for axis in range(3):
+        step = abs(goal[axis] - start[axis])
+        band = settling_threshold * step if step > 0 else position_band
+        times.append(_settle_time(t, p[:, axis], float(goal[axis]), band))
+    for j in range(2):
+        times.append(_settle_time(t, np.degrees(theta[:, j]), 0.0, swing_band_deg))
+    return math.nan if any(math.isnan(v) for v in times) else max(times)
+
+
+def control_effort(u, rate_max) -> float:
+    """The actuator effort of a run (dimensionless): ``sqrt(mean_k sum_j (u_kj /
+    rate_max_j)^2)``, each actuator's rate as a fraction of its limit, the quantity the
+    FT-MSSC's allocation minimises at each sample. Actuators with ``rate_max == 0`` (fixed
+    tilts) are left out.
+
+    ``u`` (N, k) [rate units per actuator], ``rate_max`` (k,) [the same units].
+    """
+    u = np.asarray(u, dtype=float)
+    limit = np.asarray(rate_max, dtype=float)
+    if u.ndim != 2 or u.shape[0] < 1 or limit.shape != (u.shape[1],):
+        raise ValueError(
+            f"u must be (N, k) with N >= 1 and rate_max (k,), got {u.shape}, {limit.shape}"
+        )
+    if not np.all(np.isfinite(u)):
+        raise ValueError("u must be finite")
+    used = limit > 0
+    scaled = u[:, used] / limit[used]
+    return float(np.sqrt(np.mean(np.sum(scaled**2, axis=1))))

@@ -18,6 +18,7 @@ the fourth point is a typo for a unit square traced anticlockwise, so we use (0,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import warnings
@@ -27,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from . import _core
-from .control import Controller
+from .control import FEEDBACK, Controller, Feedback, Geometric, Pid
 from .disturbances import DISTURBANCE_KINDS, DisturbanceSpec, Generated
 from .errors import ParameterError, SlackCableWarning, TheoryWarning
 from .params import Initial, Limits, Payload, Plant, Settings, Vehicle
@@ -59,7 +60,19 @@ __all__ = [
 PAPER: tuple[str, ...] = ("step", "square", "constant_disturbance", "intermittent_disturbance")
 """The paper's four simulations, in the paper's order (Sim 1..4): the shipped scenarios
 that ``slung reproduce`` runs and renders against the paper's tables."""
-CONTROLLER_NAMES: tuple[str, ...] = ("robust", "adaptive", "default", "paper", "paper_adaptive")
+CONTROLLER_NAMES: tuple[str, ...] = (
+    "robust",
+    "adaptive",
+    "default",
+    "paper",
+    "paper_adaptive",
+    "geometric",
+    "pid",
+)
+"""The controllers a scenario file may list: the FT-MSSC presets (``Controller.preset``)
+and the two baselines, ``"geometric"`` (:class:`slung.Geometric`) and ``"pid"``
+(:class:`slung.Pid`), with their defaults."""
+BASELINES: dict[str, type[Geometric] | type[Pid]] = {"geometric": Geometric, "pid": Pid}
 PAPER_EULER = (0.3, 0.4, 0.5)
 
 
@@ -84,17 +97,21 @@ class MetricsSpec:
         position_band: absolute band [m] for an axis that does not move in a leg.
         swing_band_deg: absolute band [deg] for the swing angles' settling times (the
             paper's aim: swing suppressed to <= 1 deg).
+        tracking_from: the tracking error of a curve is measured from this time on [s]
+            (after the start-up transient).
     """
 
     settling_threshold: float = 0.02
     position_band: float = 0.02
     swing_band_deg: float = 1.0
+    tracking_from: float = 0.0
 
     def to_dict(self) -> dict[str, float]:
         return {
             "settling_threshold": self.settling_threshold,
             "position_band": self.position_band,
             "swing_band_deg": self.swing_band_deg,
+            "tracking_from": self.tracking_from,
         }
 
 
@@ -124,9 +141,10 @@ class Scenario:
         legs: segments of the reference for metrics (default: one per waypoint).
         amplitude: scale on the disturbance (1 = the paper's).
         seed: the seed of the reference run (random disturbances only).
-        controllers: controller presets to run (``Controller.preset`` names).
+        controllers: controllers to run (:data:`CONTROLLER_NAMES`).
         plant: the vehicle, payload and limits.
-        controller_overrides: controller settings changed from the presets.
+        controller_overrides: controller settings changed from the presets; each
+            controller takes those of its fields it has.
         adaptive_overrides: adaptive-law settings changed from the presets' (adaptive
             controllers only).
         metrics: measurement bands.
@@ -178,27 +196,35 @@ class Scenario:
             amplitude=self.amplitude if amplitude is None else amplitude,
         )
 
-    def controller(self, name: str | Controller) -> Controller:
-        """The controller ``name`` (a preset) with this scenario's overrides applied."""
-        if isinstance(name, Controller):
-            return name
+    def controller(self, name: str | Feedback) -> Feedback:
+        """The controller ``name`` (one of :data:`CONTROLLER_NAMES`) with this scenario's
+        overrides applied (those of its fields it has); a controller object is returned
+        as it is."""
+        if isinstance(name, FEEDBACK):
+            return name  # type: ignore[return-value]
         if name not in CONTROLLER_NAMES:
             raise _param_error(
                 "controllers", name, ", ".join(CONTROLLER_NAMES), f"controller {name!r}"
             )
+        if name in BASELINES:
+            cls = BASELINES[name]
+            own = {f.name for f in dataclasses.fields(cls)}
+            return cls(**{k: v for k, v in self.controller_overrides.items() if k in own})
         with warnings.catch_warnings():
             if name.startswith("paper"):
                 warnings.simplefilter("ignore", TheoryWarning)
             ctrl = Controller.preset(name)
-            if self.controller_overrides:
-                ctrl = ctrl.with_(**self.controller_overrides)
+            own = {f.name for f in dataclasses.fields(Controller) if f.init}
+            overrides = {k: v for k, v in self.controller_overrides.items() if k in own}
+            if overrides:
+                ctrl = ctrl.with_(**overrides)
             if ctrl.adaptive is not None and self.adaptive_overrides:
                 ctrl = ctrl.with_(adaptive=replace(ctrl.adaptive, **self.adaptive_overrides))
         return ctrl
 
     def run(
         self,
-        controller: str | Controller = "robust",
+        controller: str | Feedback = "robust",
         *,
         seed: int | None = None,
         settings: Settings | None = None,
@@ -220,7 +246,7 @@ class Scenario:
             return self._simulate(ctrl, generated, settings, progress), generated
 
     def run_kwargs(
-        self, ctrl: Controller, generated: Generated, settings: Settings | None
+        self, ctrl: Feedback, generated: Generated, settings: Settings | None
     ) -> dict[str, Any]:
         """The keyword arguments of :func:`slung.simulate` for one run of this scenario."""
         return {
@@ -234,7 +260,7 @@ class Scenario:
 
     def _simulate(
         self,
-        ctrl: Controller,
+        ctrl: Feedback,
         generated: Generated,
         settings: Settings | None,
         progress: bool | Callable[[int, int], Any] = False,
@@ -390,6 +416,7 @@ _METRICS = {
     "settling_threshold": _Field("number", "a number in (0, 1)", lambda v: 0 < v < 1),
     "position_band": _pos("m"),
     "swing_band_deg": _pos("deg"),
+    "tracking_from": _nonneg("s"),
 }
 
 
@@ -521,20 +548,33 @@ def _disturbance(r: _Reader, data: dict[str, Any]) -> DisturbanceSpec:
 
 
 def _controller_config(name: str, overrides: dict[str, Any], adaptive: dict[str, Any]) -> Any:
-    """The ``controller`` block of controller preset ``name`` with the file's overrides."""
+    """The ``controller`` block of controller ``name`` with the file's overrides (those of
+    its fields it has)."""
+    if name in BASELINES:
+        d = BASELINES[name]().to_dict()
+        d.update({k: v for k, v in overrides.items() if k in d})
+        return {"kind": BASELINES[name].KIND, **d}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TheoryWarning)
         d = Controller.preset(name).to_dict()
-    d.update(overrides)
+    d.update({k: v for k, v in overrides.items() if k not in _BASELINE_ONLY})
     if d["adaptive"] is not None:
         d["adaptive"] = {**d["adaptive"], **adaptive}
     return {"kind": "mssc", **d}
 
 
+_BASELINE_ONLY = frozenset(
+    {f.name for cls in BASELINES.values() for f in dataclasses.fields(cls)}
+    - {f.name for f in dataclasses.fields(Controller)}
+)
+"""Keys of ``[controller]`` that only the baselines have."""
+
+
 def _run_blocks(r: _Reader, data: dict[str, Any], controllers: Sequence[str]) -> dict[str, Any]:
     """The run-configuration blocks of the file, checked by the core for each controller
-    (and once with every override applied); returns them with the core's defaults filled
-    in, plus the file's controller overrides."""
+    (and once with every override applied to the FT-MSSC, and to each baseline the file
+    overrides a field of); returns them with the core's defaults filled in, plus the
+    file's controller overrides."""
     blocks = {key: r.table(data.get(key, {}), key) for key in _RUN_BLOCKS}
     if "reference" not in data:
         raise r.error(
@@ -562,10 +602,24 @@ def _run_blocks(r: _Reader, data: dict[str, Any], controllers: Sequence[str]) ->
         "initial": initial,
         "reference": {"kind": "waypoints", **reference},
     }
-    every_override = {"kind": "mssc", **overrides, "adaptive": adaptive}
+    # Keys no FT-MSSC has go to the baselines that have them; any other key is checked as
+    # an FT-MSSC field (an unknown key is refused there, naming the allowed ones).
+    every_override = [
+        {
+            "kind": "mssc",
+            **{k: v for k, v in overrides.items() if k not in _BASELINE_ONLY},
+            "adaptive": adaptive,
+        }
+    ]
+    for cls in BASELINES.values():
+        own = {f.name for f in dataclasses.fields(cls)}
+        if own & _BASELINE_ONLY & set(overrides):
+            every_override.append(
+                {"kind": cls.KIND, **{k: v for k, v in overrides.items() if k in own}}
+            )
     checked: dict[str, Any] = {}
     for controller in (
-        every_override,
+        *every_override,
         *(_controller_config(c, overrides, adaptive) for c in controllers),
     ):
         checked = _core.validate_config({**base, "controller": controller}, r.source)["config"]
@@ -594,7 +648,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<scenario>") -> Scen
     # Level attitudes by default, one per waypoint (docs/spec.md §6).
     reference["attitudes"] = reference["attitudes"] or [[0.0, 0.0, 0.0]] * len(reference["times"])
     overrides = dict(run["controller_overrides"])
-    for key in ("q", "k", "nu"):
+    for key in ("q", "k", "nu", "attitude_k"):
         if key in overrides:
             overrides[key] = tuple(overrides[key])
     adaptive = dict(run["adaptive_overrides"])

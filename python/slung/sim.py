@@ -7,14 +7,14 @@ from collections.abc import Callable, Sequence
 from typing import Any, Union
 
 from . import _core
-from .control import Controller, OpenLoop
+from .control import FEEDBACK, Feedback, OpenLoop
 from .errors import Interrupted, SlackCableWarning, parameter_error
 from .params import Initial, Plant, Settings
 from .progress import ProgressBar
 from .result import Result, Status
 from .schedules import Disturbance, Waypoints
 
-Control = Union[Controller, OpenLoop, None]
+Control = Union[Feedback, OpenLoop, None]
 ReferenceLike = Union[Waypoints, Sequence[float], None]
 
 
@@ -49,12 +49,14 @@ def run_config(
     """The run configuration (plain data, in the namespace of the scenario files) that the
     Rust core checks and runs. Arguments as for :func:`simulate`."""
     plant = Plant() if plant is None else plant
-    hint = (
-        " (a controller goes in control=...)" if isinstance(plant, (Controller, OpenLoop)) else ""
-    )
+    hint = " (a controller goes in control=...)" if isinstance(plant, (*FEEDBACK, OpenLoop)) else ""
     _expect("plant", plant, Plant, hint)
-    if control is not None and not isinstance(control, (Controller, OpenLoop)):
-        raise parameter_error("control", control, "a slung.Controller, a slung.OpenLoop or None")
+    if control is not None and not isinstance(control, (*FEEDBACK, OpenLoop)):
+        raise parameter_error(
+            "control",
+            control,
+            "a slung.Controller, a slung.Geometric, a slung.Pid, a slung.OpenLoop or None",
+        )
     for name, value, cls in (
         ("initial", initial, Initial),
         ("settings", settings, Settings),
@@ -63,7 +65,7 @@ def run_config(
         if value is not None:
             _expect(name, value, cls)
     waypoints = _reference(reference)
-    if isinstance(control, Controller) and waypoints is None:
+    if isinstance(control, FEEDBACK) and waypoints is None:
         raise parameter_error(
             "reference", None, "slung.Waypoints or a position (x, y, z) for the closed loop"
         )
@@ -115,8 +117,9 @@ def simulate(
     Args:
         plant: the vehicle, payload and limits (default: the specification's,
             docs/spec.md §2).
-        control: a :class:`Controller` (closed loop; needs ``reference``), an
-            :class:`OpenLoop` actuator-rate schedule, or None (actuators held).
+        control: a :class:`Controller` (the FT-MSSC), a :class:`Geometric` or a
+            :class:`Pid` (the baselines) -- each a closed loop that needs ``reference`` --,
+            an :class:`OpenLoop` actuator-rate schedule, or None (actuators held).
         reference: :class:`Waypoints` for the closed loop, or a position (x, y, z) [m] to
             hold from t = 0 on.
         initial: the initial state (default: at rest at the origin, level, at trim).

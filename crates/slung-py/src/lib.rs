@@ -8,7 +8,7 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use slung_core::config::{read_at, schema as core_schema, to_value as core_to_value, Path};
-use slung_core::control::{AdaptiveConfig, MsscConfig};
+use slung_core::control::{AdaptiveConfig, GeometricConfig, MsscConfig, PidConfig};
 use slung_core::run_config::InitialState;
 use slung_core::{ControllerSpec, Disturbance, Plant, PlantParams, RunConfig, SimSettings};
 
@@ -107,6 +107,14 @@ fn defaults(py: Python<'_>) -> PyResult<PyObject> {
     out.set_item(
         "adaptive",
         to_python(py, &core_to_value(&AdaptiveConfig::default()))?,
+    )?;
+    out.set_item(
+        "geometric",
+        to_python(py, &core_to_value(&GeometricConfig::default()))?,
+    )?;
+    out.set_item(
+        "pid",
+        to_python(py, &core_to_value(&PidConfig::default()))?,
     )?;
     out.set_item(
         "nominal_hover_speed",
