@@ -1,4 +1,5 @@
-"""Tests for slung.metrics: MATLAB stepinfo semantics, python-control agreement, swing stats."""
+"""Tests for slung.metrics: MATLAB stepinfo semantics, python-control agreement, swing stats,
+the delivered time and the control effort."""
 
 import math
 
@@ -7,6 +8,8 @@ import pytest
 
 from slung.metrics import (
     STEP_INFO_KEYS,
+    control_effort,
+    delivered_time,
     min_value,
     saturation_fraction,
     step_info,
@@ -325,3 +328,58 @@ def test_min_value():
     assert min_value([3.0, 1.5, 2.0]) == 1.5
     with pytest.raises(ValueError, match="x must be finite"):
         min_value([1.0, np.nan])
+
+
+# --------------------------------------------------------------------------- delivery, effort
+
+
+def _delivery(t):
+    """x steps 0 -> 3 m as 3 (1 - e^-t); y, z stay at 1 m and 0 (y wobbles by 1 cm);
+    theta_x = 5 deg e^(-t/2), theta_y = -3 deg e^(-t/4)."""
+    position = np.stack([3 * (1 - np.exp(-t)), 1 + 0.01 * np.sin(t), 0 * t], axis=1)
+    swing = np.radians(np.stack([5 * np.exp(-t / 2), -3 * np.exp(-t / 4)], axis=1))
+    return position, swing
+
+
+def test_delivered_time_is_the_last_condition_to_hold_for_good():
+    t = np.linspace(0.0, 10.0, 100_001)
+    position, swing = _delivery(t)
+    kw = {"origin": (0.0, 1.0, 0.0), "position_band": 0.02, "swing_band_deg": 1.0}
+    # x within 2 % of its 3 m step from ln 50; y inside its 2 cm band throughout; theta_x
+    # below 1 deg from 2 ln 5, theta_y from 4 ln 3: the delivery is done at 4 ln 3.
+    assert delivered_time(t, position, (3.0, 1.0, 0.0), swing, **kw) == pytest.approx(
+        4 * math.log(3), abs=1e-7
+    )
+    # A tighter swing band: theta_y below 0.5 deg from 4 ln 6.
+    tight = {**kw, "swing_band_deg": 0.5}
+    assert delivered_time(t, position, (3.0, 1.0, 0.0), swing, **tight) == pytest.approx(
+        4 * math.log(6), abs=1e-7
+    )
+    # A still swing: the position decides, at ln 50 (step_info's SettlingTime).
+    still = np.zeros_like(swing)
+    x_settles = step_info(t, position[:, 0], y_init=0.0, y_final=3.0)["SettlingTime"]
+    got = delivered_time(t, position, (3.0, 1.0, 0.0), still, **kw)
+    assert got == pytest.approx(math.log(50), abs=1e-7) and got == x_settles
+    # A y band narrower than its 1 cm wobble, or a swing that never settles: never.
+    narrow = {**kw, "position_band": 0.005}
+    assert math.isnan(delivered_time(t, position, (3.0, 1.0, 0.0), swing, **narrow))
+    assert math.isnan(delivered_time(t, position, (3.0, 1.0, 0.0), swing + 0.1, **kw))
+
+
+def test_delivered_time_validation():
+    t = np.linspace(0.0, 1.0, 11)
+    position, swing = _delivery(t)
+    with pytest.raises(ValueError, match="position must be"):
+        delivered_time(t, position[:, :2], (3, 1, 0), swing, origin=(0, 1, 0))
+    with pytest.raises(ValueError, match="finite"):
+        delivered_time(t, position * np.nan, (3, 1, 0), swing, origin=(0, 1, 0))
+
+
+def test_control_effort_is_the_rms_of_rates_relative_to_their_limits():
+    u = np.array([[5.0, 5e4, 7.0], [0.0, -1e5, 7.0]])
+    limits = np.array([10.0, 1e5, 0.0])  # the third actuator is fixed: left out
+    expected = math.sqrt(((0.5**2 + 0.5**2) + (0.0 + 1.0)) / 2)
+    assert control_effort(u, limits) == pytest.approx(expected, rel=1e-15)
+    assert control_effort(np.zeros((3, 3)), limits) == 0.0
+    with pytest.raises(ValueError):
+        control_effort(u, limits[:2])

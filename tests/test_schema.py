@@ -28,6 +28,8 @@ CLASSES = [
     (slung.Initial, DEFAULTS["initial"]),
     (slung.Adaptive, DEFAULTS["adaptive"]),
     (slung.Controller, DEFAULTS["controller"]),
+    (slung.Geometric, DEFAULTS["geometric"]),
+    (slung.Pid, DEFAULTS["pid"]),
 ]
 
 
@@ -47,15 +49,21 @@ def test_plant_has_the_cores_blocks():
     assert {f.name for f in dataclasses.fields(slung.Plant)} == set(DEFAULTS["plant"])
 
 
-def _run_config(block: str, key: str, value: Any) -> dict[str, Any]:
-    """A minimal raw run configuration with ``block.key = value``."""
+def _kind(cls: type) -> str:
+    """The controller kind of a controller class."""
+    return getattr(cls, "KIND", "mssc")
+
+
+def _run_config(block: str, key: str, value: Any, kind: str = "mssc") -> dict[str, Any]:
+    """A minimal raw run configuration with ``block.key = value`` (``kind``: the
+    controller's, for the controller block)."""
     config: dict[str, Any] = {"settings": {"duration": 0.002}}
     node = config
     for part in block.split("."):
         node = node.setdefault(part, {})
     node[key] = value
     if block == "controller":
-        node["kind"] = "mssc"
+        node["kind"] = kind
         config["reference"] = {"kind": "waypoints", "times": [0.0], "positions": [[0, 0, 0]]}
     return config
 
@@ -105,6 +113,18 @@ EDGES: list[tuple[type, str, str, Any]] = [
         for v in ("total", "mass", 1, "cable_aware")
     ],
     *[(slung.Controller, "controller", "nu", v) for v in ([0.0, 0.0, 0.0], [0.1, -0.1, 0.1])],
+    *[
+        (slung.Controller, "controller", "structure", v)
+        for v in ("cascaded", "six_channel", "auto", "hybrid", 2)
+    ],
+    *[
+        (slung.Controller, "controller", "attitude_k", v)
+        for v in ([1.0, 2.0, 3.0], [1.0, 0.0, 1.0])
+    ],
+    *[(slung.Geometric, "controller", "k_x", v) for v in (16.0, 0.0, -1.0, "x")],
+    *[(slung.Geometric, "controller", "servo_gain", v) for v in (100.0, 0.0, math.inf)],
+    *[(slung.Pid, "controller", "k_i", v) for v in (0.0, -0.5, 1.0)],
+    *[(slung.Pid, "controller", "integral_limit", v) for v in (0.0, -1.0, 0.5)],
 ]
 
 
@@ -123,7 +143,8 @@ def _outcome(call) -> str | None:
     "cls, block, key, value", EDGES, ids=[f"{b}.{k}={v!r}" for _, b, k, v in EDGES]
 )
 def test_python_classes_scenario_files_and_the_core_agree(cls, block, key, value, tmp_path):
-    core = _outcome(lambda: _core.validate_config(_run_config(block, key, value)))
+    kind = _kind(cls)
+    core = _outcome(lambda: _core.validate_config(_run_config(block, key, value, kind)))
     python = _outcome(lambda: cls(**{key: value}))
     assert core == python
     if core is not None:
@@ -131,9 +152,10 @@ def test_python_classes_scenario_files_and_the_core_agree(cls, block, key, value
     # A scenario file holding the value: the same verdict and message, the file named.
     if value is not None:
         settings = "" if block == "settings" else "[settings]\nduration = 0.002\n"
+        listed = f'controllers = ["{kind}"]\n' if kind != "mssc" else ""
         file = tmp_path / "edge.toml"
         file.write_text(
-            "[reference]\ntimes = [0.0]\npositions = [[0.0, 0.0, 0.0]]\n"
+            f"{listed}[reference]\ntimes = [0.0]\npositions = [[0.0, 0.0, 0.0]]\n"
             f"{settings}[{block}]\n{key} = {_toml(value)}\n"
         )
         from_file = _outcome(lambda: load_scenario(file))
