@@ -48,7 +48,7 @@ A = slung.Adaptive
 
 
 def run(
-    control: slung.Controller,
+    control: slung.Controller | slung.Geometric | slung.Pid,
     *,
     target: tuple[float, float, float] = TARGET,
     initial: slung.Initial | None = None,
@@ -102,7 +102,10 @@ def stats(r: slung.Result, target: tuple[float, float, float] = TARGET) -> dict[
         "sat": 100.0 * metrics.saturation_fraction(r.saturated),
         "miss": float(np.linalg.norm(r.position[-1] - np.asarray(target))),
         "chatter": chatter(r),
-        "c_t": float(r.allocation_scale[:, 1].min()) + 0.0,  # + 0.0: no "-0.000"
+        # + 0.0: no "-0.000"; the baselines have no allocation (nan).
+        "c_t": float(r.allocation_scale[:, 1].min()) + 0.0
+        if "allocation_scale" in r.arrays
+        else math.nan,
     }
 
 
@@ -460,6 +463,59 @@ def finite_time() -> None:
         )
 
 
+QUAD = slung.Plant(vehicle=slung.Vehicle(tilt=False))
+
+
+def quadrotor() -> None:
+    """[E12] Fixed rotors: the cascade and the baselines on the step, swing feedback on and
+    off; the cascade's attitude gains; the geometric controller's attitude and servo gains."""
+    runs = []
+    for k_s in (2.0, 0.0):
+        for name, ctrl in (
+            ("robust (cascaded)", C(swing_gain=k_s)),
+            ("adaptive (cascaded)", C(swing_gain=k_s, adaptive=A())),
+            ("geometric", slung.Geometric(swing_gain=k_s)),
+            ("pid", slung.Pid(swing_gain=k_s)),
+        ):
+            runs.append((f"{name}, k_s = {k_s:g}", run(ctrl, plant=QUAD)))
+    table("12a. Fixed rotors (tilt = false), the step", runs)
+    table(
+        "12b. The cascade's attitude gains attitude_k",
+        [
+            (f"attitude_k = {k}", run(C(attitude_k=k), plant=QUAD))
+            for k in (
+                (2.0, 6.0, 50.0),
+                (5.0, 15.0, 50.0),
+                (8.0, 20.0, 60.0),
+                (10.0, 25.0, 60.0),
+                (12.0, 30.0, 60.0),
+                (15.0, 30.0, 80.0),
+                (15.0, 40.0, 60.0),
+            )
+        ],
+    )
+    lee = (8.81 / 0.082, 2.54 / 0.082)
+    table(
+        "12c. Geometric: attitude gains (k_R, k_Omega) and servo gain",
+        [
+            (
+                f"k_R, k_Omega = {lee[0]:.1f}, {lee[1]:.1f} (Lee's)",
+                run(slung.Geometric(k_r=lee[0], k_omega=lee[1]), plant=QUAD),
+            ),
+            ("k_R, k_Omega = 400, 28 (default)", run(slung.Geometric(), plant=QUAD)),
+            ("servo_gain = 30", run(slung.Geometric(servo_gain=30.0), plant=QUAD)),
+            ("servo_gain = 300", run(slung.Geometric(servo_gain=300.0), plant=QUAD)),
+        ],
+    )
+    for name, ctrl in (("geometric", slung.Geometric()), ("pid", slung.Pid())):
+        quad, tilting = run(ctrl, plant=QUAD), run(ctrl)
+        print(
+            f"{name} on the tilting vehicle (tilts held at zero) vs fixed rotors: largest "
+            f"position difference {np.abs(quad.position - tilting.position).max():.1e} m, "
+            f"largest |tilt| {np.abs(tilting.actuators[:, :8]).max():.1e} rad"
+        )
+
+
 SECTIONS: list[tuple[str, Callable[[], None]]] = [
     ("virtual_limits", virtual_limits),
     ("paper_preset", paper_preset),
@@ -471,6 +527,7 @@ SECTIONS: list[tuple[str, Callable[[], None]]] = [
     ("tuning", tuning),
     ("allocation", allocation),
     ("finite_time", finite_time),
+    ("quadrotor", quadrotor),
 ]
 
 
