@@ -112,10 +112,7 @@ fn defaults(py: Python<'_>) -> PyResult<PyObject> {
         "geometric",
         to_python(py, &core_to_value(&GeometricConfig::default()))?,
     )?;
-    out.set_item(
-        "pid",
-        to_python(py, &core_to_value(&PidConfig::default()))?,
-    )?;
+    out.set_item("pid", to_python(py, &core_to_value(&PidConfig::default()))?)?;
     out.set_item(
         "nominal_hover_speed",
         slung_core::params::NOMINAL_HOVER_SPEED,
