@@ -109,6 +109,8 @@ impl CascadedMssc {
     /// null-space gain), tracking `reference`.
     pub fn new(config: MsscConfig, reference: Arc<dyn Reference>, plant: &Plant) -> Result<Self> {
         config.validate()?;
+        // The same refusal as the baselines': untilted rotors must give a thrust and three
+        // independent moments (at least four rotors, a reaction torque for yaw).
         super::fixed_rotors::FixedRotors::new(plant, "mssc")?;
         let n = plant.n_rotors();
         let actuators = ActuatorRange::of(plant);
