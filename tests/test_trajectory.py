@@ -219,8 +219,9 @@ def test_delivery_needs_every_axis_in_its_band_and_the_payload_still():
     swing = np.zeros((t.size, 2))
     swing[:, 1] = np.where(t < 6, math.radians(1.5), math.radians(0.5))
     args = ((0, 0, 0), (2, 0, 0))
-    assert delivery_time(t, position, swing, *args) == pytest.approx(6.0)
-    swing[-1, 0] = math.radians(1.0)  # not yet still at the end
+    # The swing's band-edge crossing, between the samples at 5.99 s and 6 s.
+    assert delivery_time(t, position, swing, *args) == pytest.approx(5.995)
+    swing[-1, 0] = math.radians(1.5)  # not yet still at the end
     assert math.isnan(delivery_time(t, position, swing, *args))
     with pytest.raises(ValueError):
         delivery_time(t, position[:, :2], swing, *args)

@@ -10,10 +10,10 @@ import sys
 from collections.abc import Sequence
 
 from . import __version__
-from .commands import demo, reproduce, run, scenarios, sweep
+from .commands import compare, demo, reproduce, run, scenarios, sweep
 from .errors import Interrupted, SlungError
 
-COMMANDS = (reproduce, run, sweep, demo, scenarios)
+COMMANDS = (reproduce, compare, run, sweep, demo, scenarios)
 """The subcommand modules, in the order ``slung --help`` lists them."""
 
 EXIT_STATUSES = """exit status:
@@ -27,7 +27,8 @@ EXIT_STATUSES = """exit status:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="slung",
-        description="Multirotor with a slung payload: reproduce the paper, run scenarios.",
+        description="Multirotor with a slung payload: reproduce the paper, compare the "
+        "controllers, run scenarios.",
         epilog=EXIT_STATUSES,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

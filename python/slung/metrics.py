@@ -1,5 +1,5 @@
-"""Performance metrics for simulated runs (docs/spec.md §7): step-response figures and swing
-statistics.
+"""Performance metrics for simulated runs (docs/spec.md §7): step-response figures, swing
+statistics, the delivered time and the control effort (docs/control.md §14).
 
 Pure numpy. Every function takes sampled signals (one sample per time in ``t``) and returns
 plain floats, so results serialise to JSON directly.
@@ -10,10 +10,13 @@ Step-response figures follow MATLAB's ``stepinfo`` as documented from **R2021b**
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
     "STEP_INFO_KEYS",
+    "control_effort",
     "delivery_time",
     "min_value",
     "saturation_fraction",
@@ -297,63 +300,6 @@ def swing_stats(t, theta_x, theta_y, *, t_arrive=None) -> dict:
     }
 
 
-def delivery_time(
-    t,
-    position,
-    swing,
-    origin,
-    target,
-    *,
-    settling_threshold: float = 0.02,
-    position_band: float = 0.02,
-    swing_band_deg: float = 1.0,
-) -> float:
-    """When a delivery is done: the first sample time from which, to the end of the
-    record, every axis stays within its band of the target and the payload is still.
-
-    An axis that moves must stay within ``settling_threshold`` times its step
-    ``|target - origin|`` of the target (2 %); one that does not, within
-    ``position_band`` [m]. "Still" is ``max(|θx|, |θy|) < swing_band_deg`` [deg]. The
-    vehicle arriving is not enough: the payload must have stopped swinging too.
-
-    Parameters
-    ----------
-    t : array_like, shape (N,)
-        Sample times [s], strictly increasing.
-    position : array_like, shape (N, 3)
-        Vehicle position [m].
-    swing : array_like, shape (N, 2)
-        Swing angles (θx, θy) [rad].
-    origin, target : array_like, shape (3,)
-        Where the move starts and ends [m].
-
-    Returns
-    -------
-    float
-        The delivery time [s]; NaN if the last sample is not yet delivered.
-    """
-    t = _vector("t", t, min_len=2)
-    p = np.asarray(position, dtype=float)
-    theta = np.asarray(swing, dtype=float)
-    if p.shape != (t.size, 3) or theta.shape != (t.size, 2):
-        raise ValueError(
-            f"position must be ({t.size}, 3) and swing ({t.size}, 2), got {p.shape} and "
-            f"{theta.shape}"
-        )
-    start = np.asarray(origin, dtype=float)
-    end = np.asarray(target, dtype=float)
-    step = np.abs(end - start)
-    band = np.where(step > 0, settling_threshold * step, position_band)
-    inside = (np.abs(p - end) <= band).all(axis=1)
-    inside &= np.degrees(np.abs(theta)).max(axis=1) < swing_band_deg
-    outside = np.flatnonzero(~inside)
-    if outside.size == 0:
-        return float(t[0])
-    if outside[-1] == t.size - 1:
-        return float("nan")
-    return float(t[outside[-1] + 1])
-
-
 def tracking_rms(t, y, y_ref) -> float:
     """Root-mean-square tracking error ``sqrt(mean((y - y_ref)²))`` [units of y].
 
@@ -410,3 +356,74 @@ def min_value(x) -> float:
     """
     x = _vector("x", np.ravel(np.asarray(x, dtype=float)))
     return float(x.min())
+
+
+def delivery_time(
+    t,
+    position,
+    swing,
+    origin,
+    target,
+    *,
+    settling_threshold: float = 0.02,
+    position_band: float = 0.02,
+    swing_band_deg: float = 1.0,
+) -> float:
+    """When a delivery is done: the first time [s, on ``t``'s axis] from which, for good,
+    every axis of the vehicle is inside its band around ``target`` and the payload is
+    still, ``max(|θx|, |θy|) <= swing_band_deg``: arriving is not enough, the payload must
+    have stopped swinging too.
+
+    A moving axis (``target != origin``) has the relative band ``settling_threshold *
+    |target - origin|`` (step_info's SettlingTime), an axis that does not move the absolute
+    ``position_band`` [m]. Each condition's time is the band-edge crossing after its last
+    sample outside, linearly interpolated as in :func:`step_info`; the delivery time is the
+    latest of them (all hold from then on). NaN if some condition still fails at the last
+    sample.
+
+    ``position`` (N, 3) [m], ``swing`` (N, 2) [rad], ``origin`` and ``target`` (3,) [m]:
+    where the move starts and ends.
+    """
+    t = _vector("t", t, min_len=2)
+    if not np.all(np.diff(t) > 0):
+        raise ValueError("t must be strictly increasing")
+    p = np.asarray(position, dtype=float)
+    theta = np.asarray(swing, dtype=float)
+    if p.shape != (t.size, 3) or theta.shape != (t.size, 2):
+        raise ValueError(
+            f"position must be (N, 3) and swing (N, 2) with N = {t.size}, "
+            f"got {p.shape} and {theta.shape}"
+        )
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(theta))):
+        raise ValueError("position and swing must be finite")
+    goal = np.asarray(target, dtype=float)
+    start = np.asarray(origin, dtype=float)
+    times = []
+    for axis in range(3):
+        step = abs(goal[axis] - start[axis])
+        band = settling_threshold * step if step > 0 else position_band
+        times.append(_settle_time(t, p[:, axis], float(goal[axis]), band))
+    for j in range(2):
+        times.append(_settle_time(t, np.degrees(theta[:, j]), 0.0, swing_band_deg))
+    return math.nan if any(math.isnan(v) for v in times) else max(times)
+
+
+def control_effort(u, rate_max) -> float:
+    """The actuator effort of a run (dimensionless): ``sqrt(mean_k sum_j (u_kj /
+    rate_max_j)^2)``, each actuator's rate as a fraction of its limit, the quantity the
+    FT-MSSC's allocation minimises at each sample. Actuators with ``rate_max == 0`` (fixed
+    tilts) are left out.
+
+    ``u`` (N, k) [rate units per actuator], ``rate_max`` (k,) [the same units].
+    """
+    u = np.asarray(u, dtype=float)
+    limit = np.asarray(rate_max, dtype=float)
+    if u.ndim != 2 or u.shape[0] < 1 or limit.shape != (u.shape[1],):
+        raise ValueError(
+            f"u must be (N, k) with N >= 1 and rate_max (k,), got {u.shape}, {limit.shape}"
+        )
+    if not np.all(np.isfinite(u)):
+        raise ValueError("u must be finite")
+    used = limit > 0
+    scaled = u[:, used] / limit[used]
+    return float(np.sqrt(np.mean(np.sum(scaled**2, axis=1))))

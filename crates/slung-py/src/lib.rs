@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use slung_core::config::Value;
 use slung_core::config::{read_at, schema as core_schema, to_value as core_to_value, Path};
-use slung_core::control::{AdaptiveConfig, MsscConfig};
+use slung_core::control::{AdaptiveConfig, GeometricConfig, MsscConfig, PidConfig};
 use slung_core::reference::ShaperConfig;
 use slung_core::run_config::InitialState;
 use slung_core::schedule::LinearSchedule;
@@ -71,7 +71,9 @@ fn validate_config(
     let normalised = core_to_value(&run);
     let violations = match &run.controller {
         ControllerSpec::Mssc(c) => c.theory_violations(),
-        ControllerSpec::OpenLoop(_) => Vec::new(),
+        ControllerSpec::OpenLoop(_) | ControllerSpec::Geometric(_) | ControllerSpec::Pid(_) => {
+            Vec::new()
+        }
     };
     let sim = slung_core::Simulation::new(run).map_err(|e| {
         with_file(errors::with_given_value(
@@ -112,6 +114,11 @@ fn defaults(py: Python<'_>) -> PyResult<PyObject> {
         "adaptive",
         to_python(py, &core_to_value(&AdaptiveConfig::default()))?,
     )?;
+    out.set_item(
+        "geometric",
+        to_python(py, &core_to_value(&GeometricConfig::default()))?,
+    )?;
+    out.set_item("pid", to_python(py, &core_to_value(&PidConfig::default()))?)?;
     out.set_item(
         "nominal_hover_speed",
         slung_core::params::NOMINAL_HOVER_SPEED,
