@@ -198,8 +198,10 @@ class Run:
         ``description``."""
 
     def set_command(self, command: Sequence[float]) -> None:
-        """Replace the controller's command from the next sample on (the open loop's 3n
-        actuator rates); other controllers raise ``ParameterError``."""
+        """Replace the controller's command from the next sample on: the open loop's 3n
+        actuator rates (clipped to the rate limits), or the FT-MSSC's position set-point
+        (x, y, z) [m], which replaces the reference's position (its attitude still
+        applies). A wrong length or a non-finite value raises ``ParameterError``."""
 
     def interrupt(self) -> None:
         """End the run as interrupted at the current time."""

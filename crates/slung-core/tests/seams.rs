@@ -393,3 +393,39 @@ fn the_open_loop_takes_commands_from_outside_clipped_to_its_limits() {
     assert_eq!((u[0], u[8]), (10.0, 100.0));
     assert_eq!(common::row(&out, "saturated", 1)[0], 1.0);
 }
+
+#[test]
+fn the_mssc_takes_a_position_set_point_in_place_of_the_reference_position() {
+    // The adaptive law (its states' derivative reads the set-point too) at a control
+    // period of 5 steps: commanding (3, 2, 1) on a reference held at the origin is the run
+    // whose reference holds (3, 2, 1), bit for bit, in every field but the logged reference.
+    let tracked = adaptive_step(1.0);
+    let mut commanded = adaptive_step(1.0);
+    commanded.reference = Some(ReferenceSpec::Waypoints(Waypoints {
+        times: vec![0.0],
+        positions: vec![[0.0, 0.0, 0.0]],
+        attitudes: vec![],
+    }));
+    let mut sim = Simulation::new(commanded).unwrap();
+    sim.set_command(&[3.0, 2.0, 1.0]).unwrap();
+    for bad in [&[1.0, 2.0][..], &[0.0, f64::NAN, 0.0][..]] {
+        assert!(matches!(
+            sim.set_command(bad),
+            Err(SlungError::InvalidParameter { .. })
+        ));
+    }
+    sim.keep_log_in_memory().unwrap();
+    while !sim.advance(100) {}
+    let (a, b) = (Simulation::new(tracked).unwrap().run().unwrap(), sim.finish());
+    assert_eq!(a.status, RunStatus::Ok);
+    for spec in a.log.specs() {
+        let (x, y) = (a.log.field(&spec.name), b.log.field(&spec.name));
+        let (x, y) = (x.unwrap(), y.unwrap());
+        if spec.name == "reference" {
+            assert_ne!(x.data, y.data);
+        } else {
+            assert_eq!(x.data, y.data, "{}", spec.name);
+        }
+    }
+    assert_eq!(a.final_state, b.final_state);
+}

@@ -221,7 +221,8 @@ impl Run {
         log_schema(py, &specs)
     }
 
-    /// Replaces the controller's command (the open loop's actuator rates).
+    /// Replaces the controller's command (the open loop's actuator rates, the FT-MSSC's
+    /// position set-point).
     fn set_command(&mut self, py: Python<'_>, command: Vec<f64>) -> PyResult<()> {
         self.sim()?
             .set_command(&command)

@@ -80,13 +80,14 @@ pub trait ControlLaw: Send + Sync {
         false
     }
 
-    /// Replaces the law's command from outside the run (e.g. an agent's actuator rates,
-    /// applied from the next sample on). Laws without one refuse.
+    /// Replaces the law's command from outside the run, applied from the next sample on:
+    /// the open loop's 3n actuator rates, the FT-MSSC's position set-point (an agent's
+    /// action). Laws without one refuse.
     fn set_command(&mut self, _command: &[f64]) -> Result<()> {
         Err(SlungError::invalid(
             "command",
             "a command",
-            "a controller that takes commands (the open loop)",
+            "a controller that takes commands (the open loop, the FT-MSSC)",
         ))
     }
 }

@@ -66,6 +66,9 @@ pub struct Mssc {
     /// Control period of the latest sample [s] (0 before the first): bounds the approach
     /// of the adaptive gains to their caps (see `state_derivative`).
     hold: f64,
+    /// A position set from outside the run (`set_command`) that replaces the reference's
+    /// position from the next sample on; the reference's attitude still applies.
+    commanded_position: Option<Vector3<f64>>,
     channels: MsscChannels,
 }
 
@@ -144,6 +147,7 @@ impl Mssc {
             total_mass: plant.total_mass(),
             cable_length: plant.params.payload.length,
             hold: 0.0,
+            commanded_position: None,
             channels: MsscChannels::default(),
             config,
         })
@@ -220,7 +224,8 @@ impl Mssc {
         with_w: bool,
     ) -> [ChainOutput; CHANNELS] {
         let reference = self.reference.sample(t);
-        let (p_ref, r_ref) = (reference.position, reference.attitude);
+        let p_ref = self.commanded_position.unwrap_or(reference.position);
+        let r_ref = reference.attitude;
         let attitude_error = log_so3(&(r_ref.transpose() * rates.rotation));
         // Swing feedback (docs/spec.md §5): the vehicle moves toward the payload's horizontal offset.
         let offset = rates.cable * (self.config.swing_gain * self.cable_length);
@@ -536,6 +541,27 @@ impl ControlLaw for Mssc {
 
     fn uses_tilt_trig(&self) -> bool {
         true
+    }
+
+    /// The command is a position set-point p_ref (x, y, z) [m] that replaces the
+    /// reference's position from the next sample on (an agent moving the target).
+    fn set_command(&mut self, command: &[f64]) -> Result<()> {
+        let &[x, y, z] = command else {
+            return Err(SlungError::invalid(
+                "command",
+                format!("{} values", command.len()),
+                "a position set-point (x, y, z) [m]: 3 values",
+            ));
+        };
+        if let Some(i) = command.iter().position(|v| !v.is_finite()) {
+            return Err(SlungError::invalid(
+                format!("command[{i}]"),
+                crate::config::python_float(command[i]),
+                "a finite position [m]",
+            ));
+        }
+        self.commanded_position = Some(Vector3::new(x, y, z));
+        Ok(())
     }
 }
 
