@@ -9,11 +9,16 @@ Measures, each against a baseline run in the same process:
   code a user would otherwise write, and the ratio Rust / numpy;
 * a batch of closed-loop runs on 1 thread and on every core: the scaling;
 * the peak memory of a 1-hour simulated run at 1 kHz logging every 100th step (in a
-  child process, so that its peak is its own).
+  child process, so that its peak is its own);
+* the gymnasium environment (``slung/Delivery-v0`` through ``gymnasium.make`` with its
+  default wrappers): env steps of 10 ms (10 RK4 steps) per second, whole episodes with
+  their resets, actuator-rate and FT-MSSC set-point actions, best of interleaved repeats,
+  in wall-clock and in this process's CPU time (the machine may be shared).
 
 Prints a table, then, as its last line, one JSON object with ``plant_steps_per_s``,
 ``closed_loop_steps_per_s``, ``numpy_steps_per_s``, ``numpy_ratio``, ``batch_scaling``,
-``peak_mem_mb`` and the machine, so that the figures can be tracked over time.
+``peak_mem_mb``, ``gym_env_steps_per_s`` and the machine, so that the figures can be tracked
+over time.
 
 Run: ``python benches/side_by_side.py`` (``--quick`` for a short smoke run).
 """
@@ -110,6 +115,33 @@ def peak_memory_of_long_run(hours: float) -> float:
     return int(out.split()[-1]) / 1024.0  # VmHWM is in kB
 
 
+def gym_env_steps(modes: tuple[str, ...], time_limit: float, repeats: int) -> dict[str, Any]:
+    """Env steps per second of whole episodes (reset included) for each action mode,
+    interleaved, best of ``repeats``: ``{mode: (wall, cpu)}``."""
+    import gymnasium
+    import numpy as np
+
+    import slung.gym
+
+    envs = {
+        m: gymnasium.make(slung.gym.ENV_ID, action_mode=m, time_limit=time_limit) for m in modes
+    }
+    best = {m: (0.0, 0.0) for m in modes}
+    for _ in range(repeats):
+        for mode, env in envs.items():
+            action = np.zeros(env.action_space.shape, np.float32)
+            wall, cpu = time.perf_counter(), time.process_time()
+            env.reset(seed=1)
+            steps, done = 0, False
+            while not done:
+                _, _, terminated, truncated, _ = env.step(action)
+                steps += 1
+                done = terminated or truncated
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            best[mode] = (max(best[mode][0], steps / wall), max(best[mode][1], steps / cpu))
+    return best
+
+
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short runs (a smoke test)")
@@ -149,6 +181,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     peak_mb = peak_memory_of_long_run(0.05 if quick else 1.0)
 
+    gym = gym_env_steps(("rates", "setpoint"), 1.0 if quick else 10.0, repeats)
+
     figures = {
         "plant_steps_per_s": plant_steps / t_plant,
         "plant_moving_steps_per_s": moving_steps / t_moving,
@@ -160,6 +194,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "batch_runs_per_s": batch_runs / t_batch_n,
         "peak_mem_mb": peak_mb,
         "peak_mem_run_hours": 0.05 if quick else 1.0,
+        "gym_env_steps_per_s": gym["rates"][0],
+        "gym_env_steps_per_s_cpu": gym["rates"][1],
+        "gym_setpoint_env_steps_per_s": gym["setpoint"][0],
+        "gym_setpoint_env_steps_per_s_cpu": gym["setpoint"][1],
         "quick": quick,
         "slung_version": slung.__version__,
         "machine": f"{platform.machine()} {platform.processor() or ''}".strip(),
@@ -183,6 +221,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         (
             f"peak memory, {figures['peak_mem_run_hours']} h at 1 kHz, log every 100th",
             f"{peak_mb:.1f} MB",
+        ),
+        *(
+            (
+                f"gym env steps (10 ms), {label} actions, 1 thread",
+                f"{gym[mode][0]:,.0f}/s wall, {gym[mode][1]:,.0f}/s CPU (bar: >= 10,000)",
+            )
+            for mode, label in (("rates", "actuator-rate"), ("setpoint", "FT-MSSC set-point"))
         ),
     ]
     width = max(len(name) for name, _ in rows)

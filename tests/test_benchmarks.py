@@ -27,5 +27,7 @@ def test_side_by_side_quick_run_prints_its_json_figures(capsys):
         "numpy_ratio",
         "batch_scaling",
         "peak_mem_mb",
+        "gym_env_steps_per_s",
+        "gym_setpoint_env_steps_per_s",
     ):
         assert figures[key] > 0, key

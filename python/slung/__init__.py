@@ -10,6 +10,7 @@ Three lines run the paper's step scenario::
 """
 
 from ._core import __version__
+from .animate import animate
 from .batch import simulate_batch
 from .control import Adaptive, Controller, OpenLoop, paper_controller
 from .errors import (
@@ -24,6 +25,7 @@ from .errors import (
     SwingSingularityError,
     TheoryWarning,
 )
+from .linearize import Linearization, linearize
 from .params import Initial, Limits, Payload, Plant, Settings, Vehicle, paper_initial
 from .result import Result, Status
 from .schedules import Disturbance, Schedule, Waypoints
@@ -37,6 +39,7 @@ __all__ = [
     "DivergenceError",
     "Interrupted",
     "Initial",
+    "Linearization",
     "Limits",
     "OpenLoop",
     "ParameterError",
@@ -56,6 +59,8 @@ __all__ = [
     "Vehicle",
     "Waypoints",
     "__version__",
+    "animate",
+    "linearize",
     "paper_controller",
     "paper_initial",
     "simulate",

@@ -227,5 +227,9 @@ class Run:
         """Whether the run has ended (completed, failed or interrupted)."""
 
     @property
+    def payload_position(self) -> list[float]:
+        """The payload position (x, y, z) [m], world frame, at the current state."""
+
+    @property
     def state(self) -> npt.NDArray[np.float64]:
         """The current state (plant, then controller states)."""

@@ -267,6 +267,14 @@ impl Run {
         Ok(self.sim()?.is_finished())
     }
 
+    /// The payload position [m], world frame, at the current state.
+    #[getter]
+    fn payload_position(&mut self) -> PyResult<[f64; 3]> {
+        let sim = self.sim()?;
+        let p = sim.plant().payload_position(sim.state());
+        Ok([p[0], p[1], p[2]])
+    }
+
     /// The current state (plant, then controller states).
     #[getter]
     fn state<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
