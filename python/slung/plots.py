@@ -1,60 +1,97 @@
-"""Figures of runs, in the layout of the paper's Figures 2-9.
+"""Figures of runs, in the layout of the paper's Figures 2-9, ready for a paper.
 
-:func:`plot_states` draws positions and swing angles against time with several runs
-overlaid (robust and adaptive: the paper's Figures 2, 4, 6, 8), :func:`plot_inputs` the
-actuator states, i.e. the control effort (tilt angles and rotor speeds: Figures 3, 5, 7, 9).
+:func:`plot_states` draws positions, attitude and payload swing against time with several
+runs overlaid (robust and adaptive: the paper's Figures 2, 4, 6, 8), with the settling
+bands and the arrival / delivered markers of each run; :func:`plot_inputs` the actuator
+states and the commanded actuator rates U of every run overlaid, with the actuator limits
+drawn (Figures 3, 5, 7, 9: the chattering claims are about U).
 
 The functions build :class:`matplotlib.figure.Figure` objects directly (the Agg canvas, no
 pyplot), so they never change the user's matplotlib backend and work without a display.
-Pass ``path`` to save a PNG; the figure is returned either way.
+Pass ``path`` to save (the format from its suffix: ``.png``, ``.pdf``, ``.svg``; ``dpi``
+for PNG, default :data:`DEFAULT_DPI`); the figure is returned either way. The margins are
+fixed in inches, so every label stays inside the canvas whatever the figure's width
+(tests/test_plots.py checks each figure's tight bounding box).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
+from .params import Plant
 from .result import Result
 
-__all__ = ["plot_inputs", "plot_states"]
+if TYPE_CHECKING:
+    from .evaluation import RunRecord
+    from .scenarios import Scenario
 
-_STYLES = [
-    {"color": "tab:blue", "linestyle": "-"},
-    {"color": "tab:orange", "linestyle": "--"},
-    {"color": "tab:green", "linestyle": "-."},
-    {"color": "tab:red", "linestyle": ":"},
-]
+__all__ = ["DEFAULT_DPI", "FORMATS", "plot_inputs", "plot_states", "run_events"]
+
+DEFAULT_DPI = 200
+"""Dots per inch of a saved PNG (vector formats ignore it)."""
+FORMATS = ("png", "pdf", "svg")
+"""The file formats the figures are written in."""
+
+_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+_RUN_STYLES = ("-", "--", "-.", ":")
+_ROTOR_STYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)))
+_BAND: dict[str, Any] = {"color": "tab:green", "alpha": 0.13, "lw": 0}
+# Margins [in] around the grid of axes: room for the tick and axis labels, the title and
+# the figure legend.
+_LEFT, _RIGHT, _BOTTOM, _TOP, _TOP_TITLE = 0.8, 0.15, 0.55, 0.55, 0.85
+_COLUMN_GAP = 0.85  # [in] between columns: the next column's y label and ticks
 
 
-def _figure(rows: int, cols: int, size: tuple[float, float], **kw: Any) -> tuple[Figure, Any]:
-    # A fixed layout: constrained layout would double the drawing time.
+def _figure(
+    rows: int, cols: int, size: tuple[float, float], title: str, **kw: Any
+) -> tuple[Figure, Any]:
+    # A fixed layout (constrained layout would double the drawing time), in inches.
+    width, height = size
+    top = _TOP_TITLE if title else _TOP
     fig = Figure(figsize=size)
     FigureCanvasAgg(fig)
+    axes_width = (width - _LEFT - _RIGHT - (cols - 1) * _COLUMN_GAP) / cols
     axes = fig.subplots(
         rows,
         cols,
         squeeze=False,
         gridspec_kw={
-            "left": 0.08,
-            "right": 0.98,
-            "bottom": 0.07,
-            "top": 0.92,
+            "left": _LEFT / width,
+            "right": 1 - _RIGHT / width,
+            "bottom": _BOTTOM / height,
+            "top": 1 - top / height,
             "hspace": 0.12,
-            "wspace": 0.25,
+            "wspace": _COLUMN_GAP / axes_width,
         },
         **kw,
     )
+    if title:
+        fig.suptitle(title, y=1 - 0.12 / height, va="top")
     return fig, axes
 
 
-def _shade(ax: Any, intervals: Sequence[tuple[float, float]]) -> None:
-    for i, (a, b) in enumerate(intervals):
-        ax.axvspan(a, b, color="0.85", zorder=0, label="disturbance pulse" if i == 0 else None)
+def _legend(fig: Figure, handles: list[Any], title: bool) -> None:
+    """One legend for the figure, in a row above the axes."""
+    height = fig.get_figheight()
+    top = (_TOP_TITLE if title else _TOP) / height
+    fig.legend(
+        handles=handles,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 1 - top + 0.05 / height),
+        ncol=min(len(handles), 7),
+        fontsize=8,
+        frameon=False,
+        handlelength=2.5,
+    )
 
 
 def _decimate(
@@ -81,35 +118,99 @@ def _save(fig: Figure, path: str | Path | None, dpi: int) -> None:
         fig.savefig(Path(path), dpi=dpi)
 
 
+def run_events(record: RunRecord) -> dict[str, Any]:
+    """The markers of one evaluated run (:func:`slung.evaluation.evaluate`): ``arrival``,
+    the absolute time [s] it arrives in each leg that moves (every axis inside its
+    settling band for good), and ``delivered``, when it has arrived at the last target
+    and the payload's swing stays inside its band (NaN: never)."""
+    extra = record.extra
+    arrivals = [
+        g.start_s + g.arrival_s
+        for g in extra.legs
+        if g.origin_m != g.target_m and math.isfinite(g.arrival_s)
+    ]
+    swing = [float(extra.swing_step[k]["SettlingTime"]) for k in ("theta_x", "theta_y")]
+    delivered = max([extra.arrival_time_s, *swing])
+    return {"arrival": arrivals, "delivered": delivered}
+
+
+def _bands(axes: Any, scenario: Scenario) -> None:
+    """The settling band of each position axis in each leg: +-threshold of the leg's step
+    around its target for an axis that moves, +-position_band for one that does not (as
+    the metrics measure them, docs/reproduce.md); the swing's absolute band."""
+    m = scenario.metrics
+    for leg in scenario.legs:
+        for i in range(3):
+            step = leg.target[i] - leg.origin[i]
+            half = m.settling_threshold * abs(step) if step != 0 else m.position_band
+            axes[i, 0].fill_between(
+                [leg.start, leg.end],
+                leg.target[i] - half,
+                leg.target[i] + half,
+                **_BAND,
+            )
+    end = max(leg.end for leg in scenario.legs)
+    for j in range(2):
+        axes[j, 2].fill_between([0.0, end], -m.swing_band_deg, m.swing_band_deg, **_BAND)
+
+
+def _events(axes: Any, events: Mapping[str, Any], color: str) -> None:
+    for ax in axes[:, 0]:
+        for t in events.get("arrival", ()):
+            ax.axvline(t, color=color, lw=0.8, ls=(0, (1, 2)))
+            ax.plot([t], [0.93], "v", color=color, ms=6, transform=ax.get_xaxis_transform())
+        delivered = events.get("delivered", math.nan)
+        if math.isfinite(delivered):
+            ax.axvline(delivered, color=color, lw=0.8, ls=(0, (4, 2)))
+            ax.plot([delivered], [0.93], "*", color=color, ms=9, transform=ax.get_xaxis_transform())
+
+
 def plot_states(
     runs: Mapping[str, Result],
     *,
     title: str = "",
     pulses: Sequence[tuple[float, float]] = (),
+    scenario: Scenario | None = None,
+    events: Mapping[str, Mapping[str, Any]] | None = None,
     path: str | Path | None = None,
-    dpi: int = 110,
+    dpi: int = DEFAULT_DPI,
 ) -> Figure:
-    """Positions x, y, z [m] (with the reference), swing angles theta_x, theta_y [deg] and
-    cable tension [N] against time [s], one line style per run (``runs``: label -> Result).
-    ``pulses`` are (start, end) times [s] of disturbance pulses, shaded."""
-    fig, axes = _figure(3, 2, (11.0, 8.5), sharex=True)
+    """Positions x, y, z [m] (with the reference), attitude roll, pitch, yaw [deg], swing
+    angles theta_x, theta_y [deg] and cable tension [N] against time [s], one line style
+    per run (``runs``: label -> Result).
+
+    Args:
+        pulses: (start, end) times [s] of disturbance pulses, shaded grey.
+        scenario: draws its settling bands (each axis's +-2 % band around each leg's
+            target, the swing's +-1 deg; the scenario's ``metrics``).
+        events: label -> markers of that run: ``arrival`` (times [s], a dotted line and a
+            triangle) and ``delivered`` (a time [s], a dashed line and a star), e.g. from
+            :func:`run_events`.
+        path, dpi: save the figure there (format from the suffix).
+    """
+    fig, axes = _figure(3, 3, (13.0, 8.5), title, sharex=True)
+    events = events or {}
+    handles: list[Any] = []
     for k, (label, res) in enumerate(runs.items()):
-        style = _STYLES[k % len(_STYLES)]
+        color, ls = _COLORS[k % len(_COLORS)], _RUN_STYLES[k % len(_RUN_STYLES)]
+        style: dict[str, Any] = {"color": color, "linestyle": ls}
         t = res.t
-        for i, axis in enumerate("xyz"):
-            ax = axes[i, 0]
-            ax.plot(*_decimate(t, res.position[:, i]), lw=1.4, label=label, **style)
-            ax.set_ylabel(f"{axis} [m]")
+        for i in range(3):
+            axes[i, 0].plot(*_decimate(t, res.position[:, i]), lw=1.3, **style)
+        euler = np.degrees(res.euler)
+        for i in range(3):
+            axes[i, 1].plot(*_decimate(t, euler[:, i]), lw=1.1, **style)
         swing = np.degrees(res.swing)
-        for j, name in enumerate(("θx", "θy")):
-            axes[j, 1].plot(*_decimate(t, swing[:, j]), lw=1.2, label=label, **style)
-            axes[j, 1].set_ylabel(f"swing {name} [deg]")
-        axes[2, 1].plot(*_decimate(t, res.tension), lw=1.0, label=label, **style)
-        axes[2, 1].set_ylabel("cable tension T [N]")
-        if res.status != "ok":
-            end = float(t[-1])
+        for j in range(2):
+            axes[j, 2].plot(*_decimate(t, swing[:, j]), lw=1.1, **style)
+        axes[2, 2].plot(*_decimate(t, res.tension), lw=1.0, **style)
+        if res.status != "ok" and len(t):
             for ax in axes.flat:
-                ax.axvline(end, color=style["color"], lw=0.8, alpha=0.6)
+                ax.axvline(float(t[-1]), color=color, lw=0.8, alpha=0.6)
+        if label in events:
+            _events(axes, events[label], color)
+        status = "" if res.status == "ok" else f" ({res.status})"
+        handles.append(Line2D([], [], lw=1.3, label=f"{label}{status}", **style))
     longest = max(runs.values(), key=lambda r: len(r.t), default=None)
     if longest is not None and "reference" in longest.arrays:
         for i in range(3):
@@ -119,56 +220,106 @@ def plot_states(
                 color="k",
                 lw=0.9,
                 ls=":",
-                label="reference",
                 drawstyle="steps-post",
             )
-    axes[2, 1].axhline(0.0, color="k", lw=0.6)
-    for ax in axes.flat:
-        if pulses:
-            _shade(ax, pulses)
+        handles.append(Line2D([], [], color="k", lw=0.9, ls=":", label="reference"))
+    if scenario is not None:
+        _bands(axes, scenario)
+        band = f"±{100 * scenario.metrics.settling_threshold:g} % band"
+        handles.append(Patch(label=band, **_BAND))
+    if any(events.get(label, {}).get("arrival") for label in runs):
+        handles.append(Line2D([], [], color="0.3", ls="none", marker="v", label="arrival"))
+    if any(math.isfinite(events.get(label, {}).get("delivered", math.nan)) for label in runs):
+        handles.append(Line2D([], [], color="0.3", ls="none", marker="*", ms=9, label="delivered"))
+    ylabels = (
+        ("$x$ [m]", "roll $\\varphi$ [deg]", "swing $\\theta_x$ [deg]"),
+        ("$y$ [m]", "pitch $\\theta$ [deg]", "swing $\\theta_y$ [deg]"),
+        ("$z$ [m]", "yaw $\\psi$ [deg]", "cable tension $T$ [N]"),
+    )
+    for (i, j), ax in np.ndenumerate(axes):
+        ax.set_ylabel(ylabels[i][j])
+        _compact_ticks(ax)
+        for n, (a, b) in enumerate(pulses):
+            ax.axvspan(a, b, color="0.85", zorder=0)
+            if n == 0 and (i, j) == (0, 0):
+                handles.append(Patch(color="0.85", label="disturbance pulse"))
         ax.grid(True, alpha=0.3)
+    axes[2, 2].axhline(0.0, color="k", lw=0.6)
     for ax in axes[2]:
-        ax.set_xlabel("time t [s]")
-    axes[0, 0].legend(loc="best", fontsize=8)
-    axes[0, 1].legend(loc="best", fontsize=8)
-    if title:
-        fig.suptitle(title)
+        ax.set_xlabel("time $t$ [s]")
+    _legend(fig, handles, bool(title))
     _save(fig, path, dpi)
     return fig
+
+
+def _compact_ticks(ax: Any) -> None:
+    """Tick labels of at most 4 digits (a power of ten above the axis beyond), so that a
+    y label never runs into the next panel."""
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=True)
+
+
+def _limit(ax: Any, values: Sequence[float]) -> None:
+    for v in values:
+        ax.axhline(v, color="k", lw=0.9, ls=(0, (6, 3)))
 
 
 def plot_inputs(
     runs: Mapping[str, Result],
     *,
     title: str = "",
+    plant: Plant | None = None,
     path: str | Path | None = None,
-    dpi: int = 110,
+    dpi: int = DEFAULT_DPI,
 ) -> Figure:
-    """The control effort of each run (one column per run): tilt angles alpha_i, beta_i
-    [deg] and rotor speeds omega_i [rad/s] of every rotor against time [s]. (The control
-    input proper is their rate U; the actuator states are what the paper plots.)"""
-    n = len(runs)
-    fig, axes = _figure(3, n, (5.5 * n + 0.5, 8.0), sharex=True, sharey="row")
-    for c, (label, res) in enumerate(runs.items()):
+    """The actuators of every run overlaid (run: colour; rotor i: line style): tilt angles
+    alpha_i, beta_i [deg] and rotor speeds omega_i [rad/s] (left), and the commanded rates
+    U that drive them (right: tilt rates [deg/s], rotor accelerations [rad/s^2]), against
+    time [s], with the limits of ``plant`` (default: the default plant's) as dashed lines.
+    """
+    plant = Plant() if plant is None else plant
+    lim = plant.limits
+    fig, axes = _figure(3, 2, (12.0, 8.5), title, sharex=True)
+    handles: list[Any] = []
+    n = 0
+    for k, (label, res) in enumerate(runs.items()):
+        color = _COLORS[k % len(_COLORS)]
+        n = res.n_rotors
         t = res.t
-        rows = (
-            (np.degrees(res.alpha), "tilt α_i [deg]"),
-            (np.degrees(res.beta), "tilt β_i [deg]"),
-            (res.rotor_speed, "rotor speed ω_i [rad/s]"),
-        )
-        for r, (data, ylabel) in enumerate(rows):
-            ax = axes[r, c]
-            for i in range(data.shape[1]):
-                ax.plot(
-                    *_decimate(t, data[:, i]), lw=0.9, color=f"C{i % 10}", label=f"rotor {i + 1}"
-                )
-            ax.grid(True, alpha=0.3)
-            if c == 0:
-                ax.set_ylabel(ylabel)
-        axes[0, c].set_title(f"{label}" + ("" if res.status == "ok" else f" ({res.status})"))
-        axes[2, c].set_xlabel("time t [s]")
-    axes[0, n - 1].legend(loc="best", fontsize=8, ncol=2)
-    if title:
-        fig.suptitle(title)
+        act = res.arrays["actuators"]
+        u = res.arrays["u"]
+        states = (np.degrees(act[:, :n]), np.degrees(act[:, n : 2 * n]), act[:, 2 * n :])
+        rates = (np.degrees(u[:, :n]), np.degrees(u[:, n : 2 * n]), u[:, 2 * n :])
+        for r in range(3):
+            for i in range(n):
+                ls = _ROTOR_STYLES[i % len(_ROTOR_STYLES)]
+                axes[r, 0].plot(*_decimate(t, states[r][:, i]), lw=0.9, color=color, ls=ls)
+                axes[r, 1].plot(*_decimate(t, rates[r][:, i]), lw=0.7, color=color, ls=ls)
+        status = "" if res.status == "ok" else f" ({res.status})"
+        handles.append(Patch(color=color, label=f"{label}{status}"))
+    handles += [
+        Line2D([], [], color="0.3", lw=0.9, ls=_ROTOR_STYLES[i % len(_ROTOR_STYLES)])
+        for i in range(n)
+    ]
+    for i, h in enumerate(handles[len(runs) :]):
+        h.set_label(f"rotor {i + 1}")
+    handles.append(Line2D([], [], color="k", lw=0.9, ls=(0, (6, 3)), label="limit"))
+    tilt, tilt_rate = math.degrees(lim.tilt_max), math.degrees(lim.tilt_rate_max)
+    for r in range(2):
+        _limit(axes[r, 0], (-tilt, tilt))
+        _limit(axes[r, 1], (-tilt_rate, tilt_rate))
+    _limit(axes[2, 0], (lim.omega_min, lim.omega_max))
+    _limit(axes[2, 1], (-lim.omega_rate_max, lim.omega_rate_max))
+    ylabels = (
+        ("tilt $\\alpha_i$ [deg]", "$U$: tilt rate $\\dot\\alpha_i$ [deg/s]"),
+        ("tilt $\\beta_i$ [deg]", "$U$: tilt rate $\\dot\\beta_i$ [deg/s]"),
+        ("rotor speed $\\omega_i$ [rad/s]", "$U$: rotor accel. $\\dot\\omega_i$ [rad/s$^2$]"),
+    )
+    for (r, c), ax in np.ndenumerate(axes):
+        ax.set_ylabel(ylabels[r][c])
+        ax.grid(True, alpha=0.3)
+        _compact_ticks(ax)
+    for ax in axes[2]:
+        ax.set_xlabel("time $t$ [s]")
+    _legend(fig, handles, bool(title))
     _save(fig, path, dpi)
     return fig

@@ -602,35 +602,50 @@ def _variants(rep: Reproduction) -> list[str]:
     ]
 
 
+def _embed(file: str, caption: str, figure_format: str) -> str:
+    """A figure in the report: embedded (PNG, SVG, GIF), or linked (PDF, which Markdown
+    viewers do not show inline)."""
+    if figure_format == "pdf":
+        return f"[{caption}]({file})"
+    return f"![{caption}]({file})"
+
+
 def _figures(rep: Reproduction) -> list[str]:
     if not rep.plan.figures:
         return []
-    rows = []
+    ext = rep.plan.figure_format
+    rows, shown = [], []
     for n in _names(rep):
         k = PAPER_SIM[n]
-        rows.append(
-            [
-                f"Fig. {2 * k}",
-                f"`{n}_states.png`",
-                "positions x, y, z [m] with the reference; swing θx, θy [deg]; "
-                "cable tension [N]; robust and adaptive overlaid",
-            ]
+        states = (
+            f"Fig. {2 * k}",
+            f"{n}_states.{ext}",
+            "positions x, y, z [m] with the reference and the settling bands; attitude "
+            "[deg]; swing θx, θy [deg]; cable tension [N]; robust and adaptive overlaid, "
+            "arrival (▼) and delivered (★) marked",
         )
-        rows.append(
-            [
-                f"Fig. {2 * k + 1}",
-                f"`{n}_inputs.png`",
-                "tilt angles α_i, β_i [deg] and rotor speeds ω_i [rad/s], robust | adaptive",
-            ]
+        inputs = (
+            f"Fig. {2 * k + 1}",
+            f"{n}_inputs.{ext}",
+            "tilt angles α_i, β_i [deg], rotor speeds ω_i [rad/s] and the commanded rates "
+            "U, robust and adaptive overlaid, limits dashed",
         )
-    rows.append(
-        [
-            "—",
-            "`paper_preset_states.png`",
-            f"the paper's Table 1 settings on Sim {PAPER_SIM['step']}",
+        rows += [[paper, f"`{file}`", content] for paper, file, content in (states, inputs)]
+        shown.append(f"### Sim {k}: `{n}`\n")
+        shown += [
+            _embed(file, f"{file}: cf. paper {paper}", ext) + "\n"
+            for paper, file, _ in (states, inputs)
         ]
-    )
-    return ["## Figures\n", _table(["paper", "file", "content"], rows) + "\n"]
+        if rep.plan.animate:
+            rows.append(["—", f"`{n}.gif`", "animation: vehicle, cable, payload, reference"])
+            shown.append(_embed(f"{n}.gif", f"{n}: animation", "gif") + "\n")
+    preset = f"paper_preset_states.{ext}"
+    rows.append(["—", f"`{preset}`", f"the paper's Table 1 settings on Sim {PAPER_SIM['step']}"])
+    shown += [
+        "### The paper's own controller settings\n",
+        _embed(preset, f"{preset}: the paper's Table 1 settings", ext) + "\n",
+    ]
+    return ["## Figures\n", _table(["paper", "file", "content"], rows) + "\n", *shown]
 
 
 SECTIONS: tuple[Callable[[Reproduction], list[str]], ...] = (

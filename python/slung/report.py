@@ -26,9 +26,11 @@ from .batch import Job, prepare, run_many, run_prepared
 from .claims import CONTROLLERS, Claim, Context, judge
 from .control import Adaptive, Controller
 from .disturbances import Generated
-from .errors import SlackCableWarning
+from .errors import SlackCableWarning, parameter_error
 from .evaluation import RunRecord, aggregate, evaluate, json_clean, seed_details
+from .output import OutputDir
 from .paper import PAPER_SIM, PAPER_TABLE2, PAPER_TABLE3, TABLE1_GAMMA
+from .plots import DEFAULT_DPI, FORMATS
 from .progress import ProgressBar
 from .render import fmt_number, fmt_time, render_report
 from .result import Result
@@ -57,7 +59,9 @@ class Plan:
     ``duration`` override applied), the constant disturbance ``scaled`` by ``amplitude``,
     ``seeds`` more seeds (1..seeds) of each random scenario logged every ``log_every``
     steps, whether the ``variants`` of the adaptive law and the ``figures`` are made, every
-    :class:`Job`, and the :class:`~slung.claims.Context` the claims are measured with."""
+    :class:`Job`, and the :class:`~slung.claims.Context` the claims are measured with; the
+    figures' file format (``png``, ``pdf``, ``svg``) and PNG ``dpi``, and whether an
+    animation of each scenario is written (``animate``)."""
 
     scenarios: dict[str, Scenario]
     scaled: Scenario
@@ -68,6 +72,9 @@ class Plan:
     figures: bool
     jobs: list[Job] = field(default_factory=list)
     context: Context = field(default_factory=Context)
+    figure_format: str = "png"
+    dpi: int = DEFAULT_DPI
+    animate: bool = False
 
     @property
     def seed_list(self) -> list[int]:
@@ -132,8 +139,15 @@ def make_plan(
     figures: bool = True,
     log_every: int = 1,
     duration: float | None = None,
+    figure_format: str = "png",
+    dpi: int = DEFAULT_DPI,
+    animate: bool = False,
 ) -> Plan:
     """The runs of :func:`reproduce` (same arguments)."""
+    if figure_format not in FORMATS:
+        raise parameter_error("figure_format", figure_format, "one of " + ", ".join(FORMATS))
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not 10 <= dpi <= 2400:
+        raise parameter_error("dpi", dpi, "an integer in [10, 2400] [dots per inch]")
     scenarios = {name: preset(name) for name in PAPER}
     if duration is not None:
         scenarios = {
@@ -144,6 +158,7 @@ def make_plan(
         name="constant_disturbance_scaled", amplitude=float(amplitude)
     )
     plan = Plan(scenarios, scaled, seeds, float(amplitude), int(log_every), variants, figures)
+    plan.figure_format, plan.dpi, plan.animate = figure_format, dpi, animate
     plan.jobs = _jobs(plan)
     plan.context = _context(scenarios)
     return plan
@@ -172,7 +187,17 @@ class Reproduction:
 def _slim(result: Result) -> Result:
     """A copy keeping only what the figures need."""
     return result.keeping(
-        ("time", "position", "reference", "swing", "tension", "actuators", "euler")
+        (
+            "time",
+            "position",
+            "reference",
+            "swing",
+            "tension",
+            "actuators",
+            "u",
+            "euler",
+            "payload_position",
+        )
     )
 
 
@@ -349,6 +374,9 @@ def reproduce(
     log_every: int = 1,
     duration: float | None = None,
     stream: TextIO | None = None,
+    figure_format: str = "png",
+    dpi: int = DEFAULT_DPI,
+    animate: bool = False,
 ) -> Reproduction:
     """Run the paper's four scenarios with the robust and adaptive controllers and write
     the report into ``out`` (None: write nothing).
@@ -364,7 +392,9 @@ def reproduce(
     step, for the figures). The default 1 keeps every figure of a seed run comparable with
     the reference run's: the chattering figure (total variation of U) is up to ~19 % lower at
     a stride of 10 (Sim 4), and a stride of 10 saves only 3-12 % of the run time. ``duration``
-    shortens every run (for quick checks; the paper's runs are 20 s).
+    shortens every run (for quick checks; the paper's runs are 20 s). ``figure_format``
+    (``png``, ``pdf``, ``svg``) and ``dpi`` (PNG) are the figures'; ``animate`` writes
+    ``NAME.gif`` for each scenario, robust and adaptive side by side (:func:`slung.animate`).
     """
     t0 = time.perf_counter()
     stream = stream or sys.stdout
@@ -375,6 +405,9 @@ def reproduce(
         figures=figures,
         log_every=log_every,
         duration=duration,
+        figure_format=figure_format,
+        dpi=dpi,
+        animate=animate,
     )
     out_dir = None if out is None else Path(out)
     figures_dir = out_dir if figures else None
@@ -401,12 +434,12 @@ def reproduce(
         for name, text in written.items():
             (out_dir / name).write_text(text)
         rep.files = [*figure_files, *(out_dir / f for f in written)]
-    rep.summary = summary(rep, out)
+    rep.summary = summary(rep, out, plan.figure_format)
     stream.write(rep.summary + "\n")
     return rep
 
 
-def summary(rep: Reproduction, out: str | Path | None) -> str:
+def summary(rep: Reproduction, out: str | Path | None, figure_format: str = "png") -> str:
     """A one-screen summary for the console."""
     m, ex = rep.metrics, rep.extras
     phases = ", ".join(f"{k} {v:.1f} s" for k, v in rep.timings.items())
@@ -427,7 +460,9 @@ def summary(rep: Reproduction, out: str | Path | None) -> str:
     for claim in rep.claims:
         lines.append(f"[{claim.verdict}] {claim.text}")
     if out is not None:
-        lines.append(f"report: {Path(out) / 'report.md'}  (metrics.json, extras.json, *.png)")
+        lines.append(
+            f"report: {Path(out) / 'report.md'}  (metrics.json, extras.json, *.{figure_format})"
+        )
     return "\n".join(lines)
 
 
@@ -435,39 +470,46 @@ def summary(rep: Reproduction, out: str | Path | None) -> str:
 
 
 def write_figures(records: Mapping[str, RunRecord], plan: Plan, out: Path) -> list[Path]:
-    """The per-scenario PNGs from the reference runs' records (by job label):
-    ``NAME_states.png`` (paper Figs 2, 4, 6, 8), ``NAME_inputs.png`` (Figs 3, 5, 7, 9) and
-    ``paper_preset_states.png``."""
-    from .plots import plot_inputs, plot_states
+    """The per-scenario figures from the reference runs' records (by job label), in
+    ``plan.figure_format``: ``NAME_states`` (paper Figs 2, 4, 6, 8, with the settling
+    bands and each run's arrival / delivered markers), ``NAME_inputs`` (Figs 3, 5, 7, 9:
+    actuators and commanded rates U, both controllers overlaid, limits drawn) and
+    ``paper_preset_states``; with ``plan.animate``, ``NAME.gif`` (robust and adaptive side
+    by side)."""
+    from .animate import animate
+    from .plots import plot_inputs, plot_states, run_events
 
+    target = OutputDir(out)
+    ext, dpi = plan.figure_format, plan.dpi
     files = []
     for name, sc in plan.scenarios.items():
         fig_no = 2 * PAPER_SIM[name]
-        runs = {c: _kept(records[f"{name}/{c}"]) for c in CONTROLLERS}
+        labels = {c: f"{name}/{c}" for c in CONTROLLERS}
+        runs = {c: _kept(records[label]) for c, label in labels.items()}
+        events = {c: run_events(records[label]) for c, label in labels.items()}
         draws = records[f"{name}/{CONTROLLERS[0]}"].draws
         pulses = [(p["start_s"], p["start_s"] + p["duration_s"]) for p in draws.get("pulses", [])]
         seed = f", seed {sc.seed}" if sc.random else ""
-        path = out / f"{name}_states.png"
-        plot_states(
+        fig = plot_states(
             runs,
-            title=f"{name}{seed}: positions and payload swing (cf. paper Fig. {fig_no})",
+            title=f"{name}{seed}: positions, attitude and payload swing (cf. paper Fig. {fig_no})",
             pulses=pulses,
-            path=path,
+            scenario=sc,
+            events=events,
         )
-        files.append(path)
-        path = out / f"{name}_inputs.png"
-        plot_inputs(
+        files.append(target.save_figure(fig, f"{name}_states.{ext}", dpi=dpi))
+        fig = plot_inputs(
             runs,
-            title=f"{name}{seed}: actuator states (cf. paper Fig. {fig_no + 1})",
-            path=path,
+            title=f"{name}{seed}: actuators and commanded rates U (cf. paper Fig. {fig_no + 1})",
+            plant=sc.plant,
         )
-        files.append(path)
-    path = out / "paper_preset_states.png"
-    plot_states(
+        files.append(target.save_figure(fig, f"{name}_inputs.{ext}", dpi=dpi))
+        if plan.animate:
+            files.append(animate(runs, target.file(f"{name}.gif"), plant=sc.plant))
+    fig = plot_states(
         {c: _kept(records[f"paper_preset/{c}"]) for c in PAPER_PRESETS},
         title=f"step with the paper's Table 1 settings (gamma = {TABLE1_GAMMA:g}, no limits, "
         "no swing feedback)",
-        path=path,
     )
-    files.append(path)
+    files.append(target.save_figure(fig, f"paper_preset_states.{ext}", dpi=dpi))
     return files

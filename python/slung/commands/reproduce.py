@@ -20,6 +20,9 @@ def main(args: argparse.Namespace) -> int:
         workers=args.workers,
         variants=not args.no_variants,
         progress=not args.quiet,
+        figure_format=args.format,
+        dpi=args.dpi,
+        animate=args.animate,
     )
     return 0
 
@@ -55,4 +58,25 @@ def add_parser(sub: Any) -> None:
         "--no-variants", action="store_true", help="skip the variations of the adaptive law"
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_figure_arguments(p)
+    p.add_argument(
+        "--animate",
+        action="store_true",
+        help="also write NAME.gif per scenario, robust and adaptive side by side",
+    )
     p.set_defaults(func=main)
+
+
+def add_figure_arguments(p: Any) -> None:
+    """``--format`` and ``--dpi`` of the figures (also ``slung run``'s)."""
+    from ..plots import DEFAULT_DPI, FORMATS
+
+    p.add_argument(
+        "--format", choices=FORMATS, default="png", help="figure file format (default: png)"
+    )
+    p.add_argument(
+        "--dpi",
+        type=int,
+        default=DEFAULT_DPI,
+        help=f"resolution of PNG figures [dots per inch] (default: {DEFAULT_DPI})",
+    )

@@ -12,6 +12,7 @@ from typing import Any
 from .. import __version__
 from ..errors import ParameterError
 from ..scenarios import Scenario, load_scenario, preset, shipped
+from .reproduce import add_figure_arguments
 
 NAME = "run"
 
@@ -38,7 +39,8 @@ def main(args: argparse.Namespace) -> int:
     from ..batch import Job, run_many
     from ..disturbances import Generated
     from ..evaluation import evaluate, json_clean
-    from ..plots import plot_inputs, plot_states
+    from ..output import OutputDir
+    from ..plots import plot_inputs, plot_states, run_events
     from ..result import Result
 
     scenario = resolve(args.scenario)
@@ -73,16 +75,27 @@ def main(args: argparse.Namespace) -> int:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         runs = {job.label: res for job, (res, _g) in zip(jobs, pairs)}
-        plot_states(
-            runs,
-            title=f"{scenario.name}: positions and payload swing",
-            path=out / f"{scenario.name}_states.png",
-        )
-        plot_inputs(
-            runs,
-            title=f"{scenario.name}: actuator states",
-            path=out / f"{scenario.name}_inputs.png",
-        )
+        figures = OutputDir(out)
+        for kind, fig in (
+            (
+                "states",
+                plot_states(
+                    runs,
+                    title=f"{scenario.name}: positions, attitude and payload swing",
+                    scenario=scenario,
+                    events={k: run_events(r) for k, r in records.items()},
+                ),
+            ),
+            (
+                "inputs",
+                plot_inputs(
+                    runs,
+                    title=f"{scenario.name}: actuators and commanded rates U",
+                    plant=scenario.plant,
+                ),
+            ),
+        ):
+            figures.save_figure(fig, f"{scenario.name}_{kind}.{args.format}", dpi=args.dpi)
         doc = {
             "slung_version": __version__,
             "scenario": scenario.to_dict(),
@@ -94,7 +107,10 @@ def main(args: argparse.Namespace) -> int:
         (out / f"{scenario.name}_metrics.json").write_text(
             json.dumps(json_clean(doc), indent=1) + "\n"
         )
-        print(f"wrote {out}/{scenario.name}_states.png, _inputs.png, _metrics.json")
+        print(
+            f"wrote {out}/{scenario.name}_states.{args.format}, _inputs.{args.format}, "
+            "_metrics.json"
+        )
     return 0 if all(res.status == "ok" for res, _g in pairs) else 1
 
 
@@ -120,4 +136,5 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=None, help="disturbance seed (random kinds)")
     p.add_argument("--out", default=None, metavar="DIR", help="write figures and metrics here")
     p.add_argument("--workers", type=int, default=None, help="parallel runs")
+    add_figure_arguments(p)
     p.set_defaults(func=main)
