@@ -13,7 +13,13 @@ from PIL import Image
 
 import slung
 from slung import _core
-from slung.animate import ffmpeg_available, rotation_from_euler, rotation_from_quat, rotor_axes
+from slung.animate import (
+    Scene,
+    ffmpeg_available,
+    rotation_from_euler,
+    rotation_from_quat,
+    rotor_axes,
+)
 
 
 @pytest.fixture(scope="module")
@@ -72,6 +78,27 @@ def test_mp4_where_ffmpeg_exists(run, tmp_path):
         )
         stream = json.loads(probe.stdout)["streams"][0]
         assert (stream["width"], stream["height"], int(stream["nb_read_frames"])) == (320, 240, 6)
+
+
+@pytest.mark.parametrize(
+    "titles, size",
+    [
+        (("",), (640, 480)),
+        (("robust", "adaptive"), (1280, 480)),
+        (("a",), (320, 240)),
+        (("a",), (400, 600)),
+        (("a", "b"), (960, 400)),
+    ],
+    ids=str,
+)
+def test_frame_labels_inside_the_frame_at_any_size(titles, size):
+    scene = Scene(
+        bounds=((0, 0, 0), (3, 2, 1)), arm_length=0.25, n_rotors=4, titles=titles, size=size
+    )
+    assert scene.rgb().shape == (size[1], size[0], 3)
+    tight = scene.figure.get_tightbbox(scene.canvas.get_renderer())
+    w, h = scene.figure.get_size_inches()
+    assert tight.x0 >= 0 and tight.y0 >= 0 and tight.x1 <= w and tight.y1 <= h
 
 
 def test_rotor_axes_carry_the_cores_body_force():

@@ -105,12 +105,13 @@ class VehiclePose:
 
 
 class Scene:
-    """A figure of ``panels`` 3D views that draws :class:`VehiclePose` frames.
+    """A figure of 3D views, one per title, that draws :class:`VehiclePose` frames.
 
     ``bounds`` is ((x0, y0, z0), (x1, y1, z1)) [m], the same for every panel (a cube
     around it is shown, so that lengths look alike on every axis); ``size`` the frame in
-    pixels (width, height); ``arm_length`` [m] the vehicle's arm (rotor disks are drawn
-    with 0.4 of it as radius)."""
+    pixels (width, height), text and lines in proportion (as on a 640 x 480 panel);
+    ``arm_length`` [m] the vehicle's arm (rotor disks are drawn with 0.4 of it as
+    radius)."""
 
     def __init__(
         self,
@@ -120,7 +121,6 @@ class Scene:
         n_rotors: int,
         titles: Sequence[str] = ("",),
         size: tuple[int, int] = (640, 480),
-        dpi: int = 100,
     ) -> None:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -129,6 +129,9 @@ class Scene:
         if width < 16 or height < 16:
             raise parameter_error("size", size, "(width, height) of at least 16 x 16 pixels")
         self.size = (int(width), int(height))
+        # Text and lines scale with the frame: 100 dpi for a 640 x 480 panel, less for a
+        # smaller or narrower one, so that every size keeps its labels inside the frame.
+        dpi = 100.0 * min(height / 480.0, width / len(titles) / 640.0)
         self.figure = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
         self.canvas: Any = FigureCanvasAgg(self.figure)
         self.arm_length = arm_length
@@ -144,7 +147,7 @@ class Scene:
             ax.set_xlim(centre[0] - half, centre[0] + half)
             ax.set_ylim(centre[1] - half, centre[1] + half)
             ax.set_zlim(centre[2] - half, centre[2] + half)
-            ax.set_box_aspect((1, 1, 1))
+            ax.set_box_aspect((1, 1, 1), zoom=0.85)  # room for the tick and axis labels
             ax.set_xlabel("x [m]")
             ax.set_ylabel("y [m]")
             ax.set_zlabel("z [m]")
@@ -355,7 +358,6 @@ def animate(
     plant: Plant | None = None,
     trail: float = 2.0,
     size: tuple[int, int] | None = None,
-    dpi: int = 100,
     start: float | None = None,
     end: float | None = None,
 ) -> Path:
@@ -373,7 +375,6 @@ def animate(
         trail: seconds of payload and vehicle trail to draw (0: none).
         size: frame size (width, height) in pixels (default 640 x 480 per panel, at most
             1280 wide).
-        dpi: dots per inch of the frames (sets the text size relative to the frame).
         start, end: the simulated interval [s] to animate (default: the whole run).
 
     Returns:
@@ -409,7 +410,6 @@ def animate(
         n_rotors=next(iter(runs.values())).n_rotors,
         titles=list(runs),
         size=size,
-        dpi=dpi,
     )
     poses = [_poses(r, times, trail) for r in runs.values()]
 

@@ -416,11 +416,16 @@ fn the_mssc_takes_a_position_set_point_in_place_of_the_reference_position() {
     }
     sim.keep_log_in_memory().unwrap();
     while !sim.advance(100) {}
-    let (a, b) = (Simulation::new(tracked).unwrap().run().unwrap(), sim.finish());
+    let (a, b) = (
+        Simulation::new(tracked).unwrap().run().unwrap(),
+        sim.finish(),
+    );
     assert_eq!(a.status, RunStatus::Ok);
     for spec in a.log.specs() {
-        let (x, y) = (a.log.field(&spec.name), b.log.field(&spec.name));
-        let (x, y) = (x.unwrap(), y.unwrap());
+        let (x, y) = (
+            a.log.field(spec.name).unwrap(),
+            b.log.field(spec.name).unwrap(),
+        );
         if spec.name == "reference" {
             assert_ne!(x.data, y.data);
         } else {
