@@ -207,3 +207,14 @@ def test_bad_options_are_parameter_errors():
         make(action_mode="torques")
     with pytest.raises(slung.ParameterError, match="action_period"):
         make(action_period=0.0105)
+
+
+def test_a_nan_or_misshapen_action_is_refused():
+    env = make().unwrapped
+    env.reset(seed=0)
+    action = np.zeros(12, np.float32)
+    action[3] = np.nan
+    with pytest.raises(slung.ParameterError, match=r"command\[3\]"):
+        env.step(action)
+    with pytest.raises(slung.ParameterError, match="12 values"):
+        env.step(np.zeros(3, np.float32))

@@ -9,8 +9,8 @@ through it.
 
 Frames: ``round(duration * fps / speed)``, frame k at simulated time ``t0 + k speed / fps``
 (the latest logged sample at or before it: a run logged every step has a sample within
-1 ms of each frame). Drawing a frame takes some 20-60 ms, so a 20 s run at 30 fps takes
-tens of seconds to write.
+1 ms of each frame). A frame takes about 0.1 s to draw (docs/performance.md), so a 20 s
+run at 30 fps takes about a minute to write.
 """
 
 from __future__ import annotations

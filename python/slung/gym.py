@@ -199,8 +199,9 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         )
         self._inv_scale = 1.0 / self.obs_scale
         self._z = np.zeros_like(self.obs_scale)
-        self._action = np.zeros(self.action_scale.shape)
-        self._command = np.zeros(self.action_scale.shape)
+        # The action's scale and shift as Python floats, for the step (see step).
+        self._scale: list[float] = self.action_scale.tolist()
+        self._shift: list[float] = [0.0] * len(self._scale)
         self._run: Any = None
         self._x = np.zeros(self._n_state)
         self._payload: Sequence[float] = [0.0, 0.0, 0.0]
@@ -288,6 +289,8 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             target = np.asarray(options["target"], dtype=float).reshape(3)
         self.target = target
         self._offset[:3] = target
+        if self.action_mode == "setpoint":
+            self._shift = target.tolist()
         self._run = _core.Run(self._config(target, rng), keep_log=False)
         self._x = self._run.state
         self._payload = self._run.payload_position
@@ -298,20 +301,18 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         return self.observation(self._x, self._payload), {"time": 0.0, "status": "ok"}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        # Small numpy arrays cost a microsecond per operation: the step keeps to few of
-        # them, and to Python floats for the reward (docs/guide.md, "Gym": speed).
+        # Small numpy arrays cost a microsecond per operation: the step keeps to a few of
+        # them (the observation), and to Python floats for the action and the reward
+        # (docs/guide.md, "Gym": speed).
         run = self._run
         if run is None:
             raise RuntimeError("DeliveryEnv.step: call reset() first (the episode has ended)")
-        a = self._action
-        a[:] = action
-        np.minimum(a, 1.0, out=a)
-        np.maximum(a, -1.0, out=a)
-        command = self._command
-        np.multiply(a, self.action_scale, out=command)
-        if self.action_mode == "setpoint":
-            command += self.target
-        run.set_command(command.tolist())
+        values = action.tolist() if isinstance(action, np.ndarray) else list(action)
+        if len(values) != len(self._scale):
+            raise parameter_error("action", action, f"{len(self._scale)} values in [-1, 1]")
+        # Clipped to [-1, 1]; a NaN stays NaN, and the core refuses it.
+        a = [1.0 if v > 1.0 else -1.0 if v < -1.0 else float(v) for v in values]
+        run.set_command([v * s + c for v, s, c in zip(a, self._scale, self._shift)])
         finished = run.advance(self.steps_per_action)
         if not finished and run.steps_done == self._total_steps:
             finished = run.advance(1)  # logs the last sample and ends the run at the limit
@@ -328,7 +329,7 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         reward = -(
             w.position * math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
             + w.swing * (s0 * s0 + s1 * s1)
-            + w.effort * float(np.dot(a, a)) / a.size
+            + w.effort * sum(v * v for v in a) / len(a)
         )
         if not finished:
             return obs, reward, False, False, {"time": time, "status": "ok"}
