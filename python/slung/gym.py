@@ -160,13 +160,13 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
             "swing": swing_range,
         }
         self.steps_per_action = int(round(steps))
-        self._total_steps = int(round(time_limit / dt))
+        self._total_steps = 0  # the run's (set at reset)
         self.action_period = action_period
         self.settings = Settings(
             dt=dt,
             duration=time_limit,
             control_period=dt,
-            log_every=max(1, self._total_steps),
+            log_every=max(1, int(round(time_limit / dt))),  # first and last samples only
             stop_on_slack=True,
         )
         n = self.plant.vehicle.n_rotors
@@ -292,6 +292,7 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         if self.action_mode == "setpoint":
             self._shift = target.tolist()
         self._run = _core.Run(self._config(target, rng), keep_log=False)
+        self._total_steps = self._run.steps
         self._x = self._run.state
         self._payload = self._run.payload_position
         self._time = 0.0
