@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 
 import slung
 from slung import Controller, Initial, Plant, Settings, Vehicle, Waypoints, _core
@@ -233,10 +234,10 @@ def test_cli_errors_are_one_line_with_status_2(tmp_path, capsys):
 
 @pytest.fixture
 def no_figures(monkeypatch):
-    """The figures as a few bytes (these tests are about the files, not their pictures)."""
+    """Empty one-inch figures (these tests are about the files, not their pictures)."""
 
-    def draw(runs, *, path=None, **kwargs):
-        Path(path).write_bytes(b"figure")
+    def draw(runs, **kwargs):
+        return Figure(figsize=(1, 1))
 
     monkeypatch.setattr(slung.plots, "plot_states", draw)
     monkeypatch.setattr(slung.plots, "plot_inputs", draw)

@@ -15,6 +15,7 @@ Long runs stream to a file (``simulate(..., output="run.h5")``, read back by
 """
 
 from ._core import __version__
+from .animate import animate
 from .batch import simulate_batch
 from .control import Adaptive, Controller, Geometric, OpenLoop, Pid, paper_controller
 from .errors import (
@@ -30,6 +31,7 @@ from .errors import (
     SwingSingularityError,
     TheoryWarning,
 )
+from .linearize import Linearization, linearize
 from .params import Initial, Limits, Payload, Plant, Settings, Vehicle, paper_initial
 from .result import CableEvent, Result, Status
 from .schedules import Disturbance, Schedule, Waypoints
@@ -50,6 +52,7 @@ __all__ = [
     "Geometric",
     "Interrupted",
     "Initial",
+    "Linearization",
     "Limits",
     "LostReferenceError",
     "Mode",
@@ -75,6 +78,8 @@ __all__ = [
     "Waypoints",
     "Wind",
     "__version__",
+    "animate",
+    "linearize",
     "load",
     "paper_controller",
     "paper_initial",

@@ -259,8 +259,10 @@ class Run:
         ``description``."""
 
     def set_command(self, command: Sequence[float]) -> None:
-        """Replace the controller's command from the next sample on (the open loop's 3n
-        actuator rates); other controllers raise ``ParameterError``."""
+        """Replace the controller's command from the next sample on: the open loop's 3n
+        actuator rates (clipped to the rate limits), or the FT-MSSC's position set-point
+        (x, y, z) [m], which replaces the reference's position (its attitude still
+        applies). A wrong length or a non-finite value raises ``ParameterError``."""
 
     def interrupt(self) -> None:
         """End the run as interrupted at the current time."""
@@ -284,6 +286,10 @@ class Run:
     @property
     def finished(self) -> bool:
         """Whether the run has ended (completed, failed or interrupted)."""
+
+    @property
+    def payload_position(self) -> list[float]:
+        """The payload position (x, y, z) [m], world frame, at the current state."""
 
     @property
     def state(self) -> npt.NDArray[np.float64]:

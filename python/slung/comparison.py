@@ -95,7 +95,7 @@ def make_jobs(scenarios: dict[str, Scenario]) -> list[Job]:
 
 
 def _slim(result: Result) -> Result:
-    return result.keeping(("time", "position", "reference", "swing", "tension"))
+    return result.keeping(("time", "position", "reference", "euler", "swing", "tension"))
 
 
 def compare(

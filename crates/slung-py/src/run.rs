@@ -265,7 +265,8 @@ impl Run {
         log_schema(py, &specs)
     }
 
-    /// Replaces the controller's command (the open loop's actuator rates).
+    /// Replaces the controller's command (the open loop's actuator rates, the FT-MSSC's
+    /// position set-point).
     fn set_command(&mut self, py: Python<'_>, command: Vec<f64>) -> PyResult<()> {
         self.sim()?
             .set_command(&command)
@@ -308,6 +309,14 @@ impl Run {
     #[getter]
     fn finished(&mut self) -> PyResult<bool> {
         Ok(self.sim()?.is_finished())
+    }
+
+    /// The payload position [m], world frame, at the current state.
+    #[getter]
+    fn payload_position(&mut self) -> PyResult<[f64; 3]> {
+        let sim = self.sim()?;
+        let p = sim.plant().payload_position(sim.state());
+        Ok([p[0], p[1], p[2]])
     }
 
     /// The current state (plant, then controller states).

@@ -28,6 +28,9 @@ def main(args: argparse.Namespace) -> int:
         workers=args.workers,
         variants=not args.no_variants,
         progress=not args.quiet,
+        figure_format=args.format,
+        dpi=args.dpi,
+        animate=args.animate,
     )
     if args.logs:
         _save_logs(rep.results, Path(args.out) / "logs")
@@ -95,4 +98,25 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="write into --out even if it is a non-empty directory slung did not make",
     )
+    add_figure_arguments(p)
+    p.add_argument(
+        "--animate",
+        action="store_true",
+        help="also write NAME.gif per scenario, robust and adaptive side by side",
+    )
     p.set_defaults(func=main)
+
+
+def add_figure_arguments(p: Any) -> None:
+    """``--format`` and ``--dpi`` of the figures (also ``slung run``'s)."""
+    from ..plots import DEFAULT_DPI, FORMATS
+
+    p.add_argument(
+        "--format", choices=FORMATS, default="png", help="figure file format (default: png)"
+    )
+    p.add_argument(
+        "--dpi",
+        type=int,
+        default=DEFAULT_DPI,
+        help=f"resolution of PNG figures [dots per inch] (default: {DEFAULT_DPI})",
+    )

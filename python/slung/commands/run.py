@@ -11,6 +11,7 @@ from typing import Any
 from .. import __version__
 from ..output import OutputDir
 from ..scenarios import resolve
+from .reproduce import add_figure_arguments
 
 NAME = "run"
 
@@ -20,14 +21,15 @@ def main(args: argparse.Namespace) -> int:
     from ..disturbances import Generated
     from ..evaluation import evaluate, json_clean
     from ..metrics import delivery_time
-    from ..plots import plot_inputs, plot_states
+    from ..plots import plot_inputs, plot_states, run_events
     from ..result import Result
 
     scenario = resolve(args.scenario)
     names = tuple(args.controller) if args.controller else scenario.controllers
     controllers = {name: scenario.controller(name) for name in names}  # unknown names fail
     seed = args.seed if args.seed is not None else scenario.seed
-    outputs = [f"{scenario.name}_{kind}" for kind in ("states.png", "inputs.png", "metrics.json")]
+    kinds = (f"states.{args.format}", f"inputs.{args.format}", "metrics.json")
+    outputs = [f"{scenario.name}_{kind}" for kind in kinds]
     out = OutputDir(args.out, force=args.force).check(outputs) if args.out else None
     args.output_dir = out  # what the CLI reports as written if interrupted
     jobs = [Job(scenario, name, seed=seed, label=name, keep=True) for name in names]
@@ -87,10 +89,19 @@ def main(args: argparse.Namespace) -> int:
         }
         states, inputs, metrics = outputs
         with out.all_or_nothing():
-            with out.writing(states) as path:
-                plot_states(runs, title=f"{scenario.name}: positions and payload swing", path=path)
-            with out.writing(inputs) as path:
-                plot_inputs(runs, title=f"{scenario.name}: actuator states", path=path)
+            figure = plot_states(
+                runs,
+                title=f"{scenario.name}: positions, attitude and payload swing",
+                scenario=scenario,
+                events={k: run_events(r) for k, r in records.items()},
+            )
+            out.save_figure(figure, states, dpi=args.dpi)
+            figure = plot_inputs(
+                runs,
+                title=f"{scenario.name}: actuators and commanded rates U",
+                plant=scenario.plant,
+            )
+            out.save_figure(figure, inputs, dpi=args.dpi)
             out.write_text(metrics, json.dumps(json_clean(doc), indent=1) + "\n")
         print("wrote " + ", ".join(str(p) for p in out.written))
     return 0 if all(res.status == "ok" for res, _g in pairs) else 1
@@ -164,4 +175,5 @@ def add_parser(sub: Any) -> None:
         help="stream each run's whole log to DIR/<scenario>_<controller>.h5 (HDF5) as it "
         "runs, one run after the other, instead of holding it in memory (needs slung[io])",
     )
+    add_figure_arguments(p)
     p.set_defaults(func=main)

@@ -74,6 +74,9 @@ pub struct Mssc {
     /// Control period of the latest sample [s] (0 before the first): bounds the approach
     /// of the adaptive gains to their caps (see `state_derivative`).
     hold: f64,
+    /// A position set from outside the run (`set_command`) that replaces the reference's
+    /// position from the next sample on; the reference's attitude still applies.
+    commanded_position: Option<Vector3<f64>>,
     channels: MsscChannels,
 }
 
@@ -154,6 +157,7 @@ impl Mssc {
             cable_length: plant.params.payload.length,
             gravity: plant.params.gravity,
             hold: 0.0,
+            commanded_position: None,
             channels: MsscChannels::default(),
             config,
         })
@@ -236,7 +240,7 @@ impl Mssc {
         rates: &Rates,
         states: &[f64],
     ) -> [ChainOutput; CHANNELS] {
-        let reference = self.reference.sample(t);
+        let reference = self.reference_at(t);
         let swing = self.swing_input(rates, &reference);
         self.chains_with(&reference, swing, x, rates, states, true)
     }
@@ -287,6 +291,17 @@ impl Mssc {
         let up = rates.rotation.transpose() * Vector3::z();
         let spin = up * reference.yaw_rate;
         (spin, up * reference.yaw_acceleration - omega.cross(&spin))
+    }
+
+    /// The reference at time t, its position replaced by the commanded set-point when one
+    /// was given (`set_command`).
+    #[inline]
+    fn reference_at(&self, t: f64) -> ReferenceSample {
+        let mut reference = self.reference.sample(t);
+        if let Some(p) = self.commanded_position {
+            reference.position = p;
+        }
+        reference
     }
 
     /// `chains` at a sampled reference and swing input, with the commanded rates w only
@@ -360,7 +375,7 @@ impl Mssc {
         if self.config.adaptive.is_none() && !self.has_washout() {
             return;
         }
-        let reference = self.reference.sample(t);
+        let reference = self.reference_at(t);
         let swing = self.swing_input(rates, &reference);
         if self.config.adaptive.is_some() {
             let chains = self.chains_with(&reference, swing, x, rates, states, false);
@@ -472,7 +487,7 @@ impl Mssc {
             None => plant.rotors.wrench_jacobian(act, &mut self.jacobian),
         }
         self.hold = hold;
-        let reference = self.reference.sample(t);
+        let reference = self.reference_at(t);
         let swing = self.swing_input(rates, &reference);
         let chains = self.chains_with(&reference, swing, x, rates, states, true);
 
@@ -673,6 +688,27 @@ impl ControlLaw for Mssc {
 
     fn uses_tilt_trig(&self) -> bool {
         true
+    }
+
+    /// The command is a position set-point p_ref (x, y, z) [m] that replaces the
+    /// reference's position from the next sample on (an agent moving the target).
+    fn set_command(&mut self, command: &[f64]) -> Result<()> {
+        let &[x, y, z] = command else {
+            return Err(SlungError::invalid(
+                "command",
+                format!("{} values", command.len()),
+                "a position set-point (x, y, z) [m]: 3 values",
+            ));
+        };
+        if let Some(i) = command.iter().position(|v| !v.is_finite()) {
+            return Err(SlungError::invalid(
+                format!("command[{i}]"),
+                crate::config::python_float(command[i]),
+                "a finite position [m]",
+            ));
+        }
+        self.commanded_position = Some(Vector3::new(x, y, z));
+        Ok(())
     }
 }
 
