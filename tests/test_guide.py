@@ -16,6 +16,11 @@ SECTIONS = (
     "## Simulate and plot",
     "## Scenarios from files",
     "## Batch runs",
+    "## Streaming and export",
+    "## Sweeps",
+    "## Controllers and vehicles",
+    "## Smooth and swing-aware references",
+    "## Wind and a cable that can go slack",
     "## Gym",
     "## Animation",
     "## Linearise",
@@ -42,7 +47,7 @@ def test_every_python_example_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     namespace: dict[str, object] = {"__name__": "guide"}
     code = blocks()
-    assert len(code) >= 8
+    assert len(code) >= 13
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # gymnasium's checker notes
         for i, source in enumerate(code):
@@ -54,5 +59,6 @@ def test_every_python_example_runs(tmp_path, monkeypatch, capsys):
     assert "status ok" in out
     written = {p.name for p in tmp_path.iterdir()}
     expected = {"step_states.png", "step_inputs.pdf", "step_both.svg", "hop.toml", "step.gif"}
+    expected |= {"hover.h5", "step.npz", "sweep_swing.png"}
     assert expected <= written
     assert ("step.mp4" in written) == ffmpeg_available()
