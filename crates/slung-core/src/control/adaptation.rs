@@ -1,7 +1,7 @@
 //! The adaptive FT-MSSC's gains (paper eqs 59, 60, 69, 73, 74; docs/control.md §8) for a
 //! law with the six channels x, y, z, roll, pitch, yaw: one lambda per channel and level,
-//! then one adaptive switching gain per channel, as controller states. The cascaded design
-//! reads them here; the arithmetic is the six-channel design's (`mssc.rs`), step for step.
+//! then one adaptive switching gain per channel, as controller states. The six-channel
+//! design (`mssc.rs`) and the cascade (`cascaded.rs`) both read them here.
 
 use super::chain::ChainOutput;
 use super::{AdaptiveConfig, AdaptiveForm, AdaptiveTarget};

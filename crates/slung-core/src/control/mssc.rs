@@ -4,10 +4,11 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
+use super::adaptation::{self, ADAPTIVE_STATES, LAMBDAS};
 use super::allocation::{Allocator, InputMatrix};
 use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 use super::law::{ControlLaw, SampleInput, StageInput};
-use super::{AdaptiveForm, AdaptiveTarget, MassModel, MsscConfig};
+use super::{MassModel, MsscConfig};
 use crate::error::{Result, SlungError};
 use crate::log::{Channel, FieldSpec, Log};
 use crate::math::log_so3;
@@ -15,12 +16,8 @@ use crate::plant::{actuator_labels, Plant, Rates, ACT, POS, RATE, VEL};
 use crate::reference::{Reference, ReferenceSample};
 use crate::rotors::{TiltTrig, WrenchJacobian};
 
-/// x, y, z, roll, pitch, yaw.
-pub const CHANNELS: usize = 6;
+pub use super::adaptation::CHANNELS;
 const CHANNEL_NAMES: [&str; CHANNELS] = ["x", "y", "z", "roll", "pitch", "yaw"];
-/// Adaptive states: one lambda per channel and level, then one switching gain per channel.
-const LAMBDAS: usize = 3 * CHANNELS;
-const ADAPTIVE_STATES: usize = LAMBDAS + CHANNELS;
 /// Washout states (x, y) of the swing feedback, after the adaptive ones.
 const WASHOUT_STATES: usize = 2;
 
@@ -192,41 +189,8 @@ impl Mssc {
         let washout = self.washout_offset();
         if i >= washout {
             format!("swing_washout[{}]", CHANNEL_NAMES[i - washout])
-        } else if i < LAMBDAS {
-            format!("adaptive_gain[{}][{}]", i / 3, i % 3)
         } else {
-            format!("adaptive_switching_gain[{}]", i - LAMBDAS)
-        }
-    }
-
-    /// The finite-time gains in force for one channel.
-    #[inline]
-    fn nu_eff(&self, channel: usize, states: &[f64]) -> [f64; 3] {
-        let nu = self.config.nu;
-        match &self.config.adaptive {
-            Some(a) if a.target != AdaptiveTarget::SwitchingGain => {
-                let offset = match a.form {
-                    AdaptiveForm::Spec => -1.0,
-                    AdaptiveForm::Paper => 0.0,
-                };
-                let mut out = nu;
-                for (level, v) in out.iter_mut().enumerate() {
-                    let lambda = states[3 * channel + level];
-                    *v += (1.0 + lambda * lambda).sqrt() + offset;
-                }
-                out
-            }
-            _ => nu,
-        }
-    }
-
-    #[inline]
-    fn switching_gain(&self, channel: usize, states: &[f64]) -> f64 {
-        match &self.config.adaptive {
-            Some(a) if a.target != AdaptiveTarget::FiniteTimeGain => {
-                self.config.switching_gain + states[LAMBDAS + channel]
-            }
-            _ => self.config.switching_gain,
+            adaptation::state_name(i)
         }
     }
 
@@ -325,6 +289,7 @@ impl Mssc {
         let (spin, spin_rate) = Self::reference_spin(reference, rates, &omega);
         // Swing feedback (docs/spec.md §5): the vehicle moves toward the payload's horizontal offset.
         let offset = self.swing_feedback(swing, states);
+        let adaptive = self.config.adaptive.as_ref();
         let inputs: [ChainInput; CHANNELS] = std::array::from_fn(|c| {
             let (z, z2d_offset) = if c < 3 {
                 (
@@ -348,9 +313,14 @@ impl Mssc {
             };
             ChainInput {
                 z,
-                nu: self.nu_eff(c, states),
+                nu: adaptation::finite_time_gains(self.config.nu, adaptive, c, states),
                 z2d_offset,
-                switching_gain: self.switching_gain(c, states),
+                switching_gain: adaptation::switching_gain(
+                    self.config.switching_gain,
+                    adaptive,
+                    c,
+                    states,
+                ),
             }
         });
         let (t_gains, r_gains) = (&self.translation, &self.rotation);
@@ -403,48 +373,9 @@ impl Mssc {
         states: &[f64],
         out: &mut [f64],
     ) {
-        let Some(a) = &self.config.adaptive else {
-            return;
-        };
-        // Besides stopping at the cap, approach it no faster than (cap - value)/T_c, T_c the
-        // control period (>= the integration step): the plain gate let one RK4 step carry
-        // a gain up to a step's increment past its cap; with this bound every stage slope
-        // is at most the remaining headroom / T_c, and the step lands at or below the cap.
-        let hold = self.hold;
-        let gated = |value: f64, rate: f64, cap: f64| {
-            if (value >= cap && rate > 0.0) || (value <= 0.0 && rate < 0.0) {
-                0.0
-            } else if rate > 0.0 && hold > 0.0 {
-                rate.min((cap - value) / hold)
-            } else {
-                rate
-            }
-        };
-        let drives = self.powers.adaptation_drives(chains);
-        for (c, chain) in chains.iter().enumerate() {
-            for level in 0..3 {
-                let i = 3 * c + level;
-                out[i] = if a.target == AdaptiveTarget::SwitchingGain {
-                    0.0
-                } else {
-                    let drive = drives[c][level];
-                    gated(
-                        states[i],
-                        a.rate[level] * drive - a.leakage * states[i],
-                        a.cap,
-                    )
-                };
-            }
-            let i = LAMBDAS + c;
-            out[i] = if a.target == AdaptiveTarget::FiniteTimeGain {
-                0.0
-            } else {
-                gated(
-                    states[i],
-                    a.switching_rate * chain.s[2].abs() - a.leakage * states[i],
-                    a.switching_cap,
-                )
-            };
+        if let Some(a) = &self.config.adaptive {
+            let drives = self.powers.adaptation_drives(chains);
+            adaptation::rates(a, chains, &drives, states, self.hold, out);
         }
     }
 
