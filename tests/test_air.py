@@ -286,6 +286,17 @@ def test_slack_recovery_goes_slack_and_taut_again_with_status_ok(slack_runs, con
         assert r.cable_taut[k] == e.taut
 
 
+@pytest.mark.parametrize("controller", ["geometric", "pid"])
+def test_the_baselines_roll_with_the_payload_and_keep_the_cable_taut(slack_runs, controller):
+    """docs/model.md §4: holding the tilts at zero, they roll the vehicle to follow the
+    payload, which peaks below the horizontal."""
+    _sc, runs = slack_runs
+    r = runs[controller]
+    assert r.status == "ok" and r.cable_taut.all() and not r.cable_events
+    assert 0.5 < r.tension.min() and np.degrees(np.abs(r.swing[:, 0]).max()) < 90.0
+    assert np.degrees(np.abs(r.euler[:, 0]).max()) > 5.0
+
+
 @pytest.mark.parametrize("controller", ["robust", "adaptive"])
 def test_the_slack_payload_flies_under_gravity_and_drag(slack_runs, controller):
     sc, runs = slack_runs
