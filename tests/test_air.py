@@ -251,6 +251,29 @@ def test_holding_in_a_steady_wind_the_payload_hangs_at_the_drag_angle():
     assert np.all(cable[:, 0] > 0)
 
 
+@pytest.mark.parametrize("washout", [0.0, 2.0])
+def test_a_washout_keeps_the_swing_feedback_from_moving_the_vehicle_off_its_point(washout):
+    """The same hold with the swing feedback on (k_s = 2/s): the steady drag offset of the
+    payload asks the vehicle to move downwind and it settles 18 cm off its point; a 2 s
+    washout passes only the offset's changes, and it holds within 5 cm."""
+    plant = slung.Plant(payload=slung.Payload(drag_area=0.05))
+    control = slung.Controller.preset("robust").with_(swing_gain=2.0, swing_washout=washout)
+    result = slung.simulate(
+        plant,
+        control,
+        reference=(0.0, 0.0, 1.0),
+        settings=slung.Settings(duration=20.0),
+        wind=slung.Wind.constant((8.0, 0.0, 0.0)),
+    )
+    assert result.status == "ok"
+    late = result.t >= 15.0
+    error = np.linalg.norm(result.position[late] - [0.0, 0.0, 1.0], axis=1).max()
+    if washout:
+        assert error < 0.05
+    else:
+        assert 0.10 < error < 0.30
+
+
 # --------------------------------------------------------------------------- the slack cable
 
 
