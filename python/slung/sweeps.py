@@ -29,7 +29,8 @@ from .batch import Job, run_many
 from .errors import ParameterError, parameter_error
 from .evaluation import CHANNELS, evaluate
 from .progress import ProgressBar
-from .scenarios import _DISTURBANCE_KEYS, CONTROLLER_NAMES, MetricsSpec, Scenario, resolve
+from .scenario_format import CONTROLLER_NAMES, DISTURBANCE_KEYS, MetricsSpec
+from .scenarios import Scenario, resolve
 from .scenarios import scenario_from_dict as _from_file_data
 from .schema import FIELDS
 
@@ -87,7 +88,7 @@ def sweep_keys(scenario: Scenario) -> list[str]:
         ):
             keys.append(path)
     keys.append("amplitude")
-    keys += [f"disturbance.{k}" for k in _DISTURBANCE_KEYS[scenario.disturbance.kind][1:]]
+    keys += [f"disturbance.{k}" for k in DISTURBANCE_KEYS[scenario.disturbance.kind][1:]]
     keys += [f"metrics.{f.name}" for f in fields(MetricsSpec)]
     return keys
 
