@@ -227,3 +227,26 @@ def test_slung_reproduce_exits_130_within_the_bar(tmp_path):
     assert "Traceback" not in err
     assert err.strip().startswith("slung reproduce: interrupted;")
     assert f"nothing written to {out}" in err
+
+
+@pytest.mark.parametrize("command", ["compare", "sweep"])
+def test_slung_compare_and_sweep_exit_130_within_the_bar(tmp_path, command):
+    out = tmp_path / command
+    args = {
+        "compare": ["compare", "--out", str(out), "--quiet"],
+        "sweep": [
+            "sweep",
+            str(long_scenario(tmp_path)),
+            "--param",
+            "plant.payload.mass=0.5,1.0",
+            "--out",
+            str(out),
+            "--quiet",
+        ],
+    }[command]
+    status, reaction, err = interrupt_command(args, out / ".slung-output")
+    assert status == 130, err
+    assert reaction < BAR, f"{reaction:.3f} s"
+    assert "Traceback" not in err and "panicked" not in err
+    assert err.strip().startswith(f"slung {command}: interrupted"), err
+    assert [p.name for p in out.iterdir()] == [".slung-output"]
