@@ -21,21 +21,20 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use super::adaptation::{self, ADAPTIVE_STATES, CHANNELS, LAMBDAS};
+use super::adaptation::{self, ADAPTIVE_STATES, CHANNELS};
 use super::allocation::{Allocation, Allocator, InputMatrix};
 use super::attitude::{attitude_from_thrust, AttitudeTarget, Jet};
 use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 use super::fixed_rotors::ActuatorRange;
 use super::law::{ControlLaw, SampleInput, StageInput};
+use super::signals::ChainChannels;
 use super::{MassModel, MsscConfig};
 use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
 use crate::math::{euler_from_rotation, log_so3};
-use crate::plant::{actuator_labels, Plant, Rates, ACT, POS, RATE, VEL};
+use crate::plant::{Plant, Rates, ACT, POS, RATE, VEL};
 use crate::reference::{Reference, ReferenceSample};
 use crate::rotors::{TiltTrig, WrenchJacobian};
-
-const CHANNEL_NAMES: [&str; CHANNELS] = ["x", "y", "z", "roll", "pitch", "yaw"];
 
 /// What one control sample of the cascade produced.
 #[derive(Debug, Clone, Default)]
@@ -92,14 +91,7 @@ pub struct CascadedMssc {
 
 #[derive(Debug, Clone, Copy, Default)]
 struct CascadeChannels {
-    sliding: Channel,
-    z2d: Channel,
-    z3d: Channel,
-    w: Channel,
-    u_requested: Channel,
-    allocation_scale: Channel,
-    adaptive_gain: Channel,
-    adaptive_switching_gain: Channel,
+    chains: ChainChannels,
     attitude_target: Channel,
     force_command: Channel,
 }
@@ -369,88 +361,12 @@ impl ControlLaw for CascadedMssc {
     }
 
     fn declare_log(&mut self, log: &mut Log) {
-        let n_act = 3 * self.n_rotors;
-        let per_level: Vec<String> = CHANNEL_NAMES
-            .iter()
-            .flat_map(|c| (1..=3).map(move |level| format!("{c}_{level}")))
-            .collect();
-        let per_channel = CHANNEL_NAMES;
-        let mixed = |translation: &str, rotation: &str| {
-            format!("{translation} (x, y, z), {rotation} (roll, pitch, yaw)")
-        };
         let xyz = ["x", "y", "z"];
         self.channels = CascadeChannels {
-            sliding: log.declare(
-                FieldSpec::new(
-                    "sliding",
-                    &[CHANNELS, 3],
-                    "units of the error to the power 1/Q_i",
-                    "sliding variables s_1..s_3 per channel (attitude relative to its target)",
-                )
-                .labels(per_level.clone()),
-            ),
-            z2d: log.declare(
-                FieldSpec::new(
-                    "z2d",
-                    &[CHANNELS],
-                    mixed("m/s", "rad/s"),
-                    "velocity-level virtual control per channel",
-                )
-                .labels(per_channel),
-            ),
-            z3d: log.declare(
-                FieldSpec::new(
-                    "z3d",
-                    &[CHANNELS],
-                    mixed("m/s^2", "rad/s^2"),
-                    "acceleration-level virtual control per channel",
-                )
-                .labels(per_channel),
-            ),
-            w: log.declare(
-                FieldSpec::new(
-                    "w",
-                    &[CHANNELS],
-                    mixed("m/s^3", "rad/s^3"),
-                    "commanded rate of z3 per channel",
-                )
-                .labels(per_channel),
-            ),
-            u_requested: log.declare(
-                FieldSpec::new(
-                    "u_requested",
-                    &[n_act],
-                    "rad/s (tilt rates), rad/s^2 (rotor accelerations)",
-                    "actuator rates the allocation asked for, before limits",
-                )
-                .labels(actuator_labels(self.n_rotors)),
-            ),
-            allocation_scale: log.declare(
-                FieldSpec::new(
-                    "allocation_scale",
-                    &[3],
-                    "1",
-                    "fractions of the rotational and translational demand and the null-space pull applied",
-                )
-                .labels(["rotation", "translation", "null_space"]),
-            ),
-            adaptive_gain: log.declare(
-                FieldSpec::new(
-                    "adaptive_gain",
-                    &[CHANNELS, 3],
-                    "1",
-                    "adaptive gains lambda per channel and level",
-                )
-                .labels(per_level),
-            ),
-            adaptive_switching_gain: log.declare(
-                FieldSpec::new(
-                    "adaptive_switching_gain",
-                    &[CHANNELS],
-                    mixed("m/s^3", "rad/s^3"),
-                    "adaptive part of the switching gain D per channel",
-                )
-                .labels(per_channel),
+            chains: ChainChannels::declare(
+                log,
+                self.n_rotors,
+                "sliding variables s_1..s_3 per channel (attitude relative to its target)",
             ),
             attitude_target: log.declare(
                 FieldSpec::new(
@@ -489,19 +405,14 @@ impl ControlLaw for CascadedMssc {
 
     fn record(&self, log: &mut Log, states: &[f64]) {
         let (c, s) = (&self.channels, &self.last);
-        log.put_iter(c.sliding, s.chains.iter().flat_map(|c| c.s));
-        log.put_iter(c.z2d, s.chains.iter().map(|c| c.z2d));
-        log.put_iter(c.z3d, s.chains.iter().map(|c| c.z3d));
-        log.put_iter(c.w, s.chains.iter().map(|c| c.w));
-        log.put(c.u_requested, &self.requested);
-        log.put(c.allocation_scale, &s.allocation.scale);
-        if states.is_empty() {
-            log.put(c.adaptive_gain, &[0.0; LAMBDAS]);
-            log.put(c.adaptive_switching_gain, &[0.0; CHANNELS]);
-        } else {
-            log.put(c.adaptive_gain, &states[..LAMBDAS]);
-            log.put(c.adaptive_switching_gain, &states[LAMBDAS..]);
-        }
+        let adaptive = (!states.is_empty()).then_some(states);
+        c.chains.record(
+            log,
+            &s.chains,
+            &self.requested,
+            &s.allocation.scale,
+            adaptive,
+        );
         let euler = s
             .target
             .map_or([f64::NAN; 3], |t| euler_from_rotation(&t.rotation));

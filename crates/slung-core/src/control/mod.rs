@@ -16,6 +16,7 @@ mod mssc;
 mod open_loop;
 mod pid;
 mod settings;
+mod signals;
 
 pub use allocation::{Allocation, Allocator};
 pub use attitude::{attitude_from_thrust, AttitudeTarget, Jet};

@@ -4,20 +4,20 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-use super::adaptation::{self, ADAPTIVE_STATES, LAMBDAS};
+use super::adaptation::{self, ADAPTIVE_STATES};
 use super::allocation::{Allocator, InputMatrix};
 use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 use super::law::{ControlLaw, SampleInput, StageInput};
+use super::signals::{ChainChannels, CHANNEL_NAMES};
 use super::{MassModel, MsscConfig};
 use crate::error::{Result, SlungError};
 use crate::log::{Channel, FieldSpec, Log};
 use crate::math::log_so3;
-use crate::plant::{actuator_labels, Plant, Rates, ACT, POS, RATE, VEL};
+use crate::plant::{Plant, Rates, ACT, POS, RATE, VEL};
 use crate::reference::{Reference, ReferenceSample};
 use crate::rotors::{TiltTrig, WrenchJacobian};
 
 pub use super::adaptation::CHANNELS;
-const CHANNEL_NAMES: [&str; CHANNELS] = ["x", "y", "z", "roll", "pitch", "yaw"];
 /// Washout states (x, y) of the swing feedback, after the adaptive ones.
 const WASHOUT_STATES: usize = 2;
 
@@ -80,14 +80,7 @@ pub struct Mssc {
 /// The log fields of the FT-MSSC.
 #[derive(Debug, Clone, Copy, Default)]
 struct MsscChannels {
-    sliding: Channel,
-    z2d: Channel,
-    z3d: Channel,
-    w: Channel,
-    u_requested: Channel,
-    allocation_scale: Channel,
-    adaptive_gain: Channel,
-    adaptive_switching_gain: Channel,
+    chains: ChainChannels,
     swing_feedback: Channel,
 }
 
@@ -497,73 +490,9 @@ impl ControlLaw for Mssc {
     }
 
     fn declare_log(&mut self, log: &mut Log) {
-        let n_act = self.actuators.len();
-        let per_level: Vec<String> = CHANNEL_NAMES
-            .iter()
-            .flat_map(|c| (1..=3).map(move |level| format!("{c}_{level}")))
-            .collect();
-        let per_channel = CHANNEL_NAMES;
-        let mixed = |translation: &str, rotation: &str| {
-            format!("{translation} (x, y, z), {rotation} (roll, pitch, yaw)")
-        };
+        let n_rotors = self.actuators.len() / 3;
         self.channels = MsscChannels {
-            sliding: log.declare(
-                FieldSpec::new(
-                    "sliding",
-                    &[CHANNELS, 3],
-                    "units of the error to the power 1/Q_i",
-                    "sliding variables s_1..s_3 per channel",
-                )
-                .labels(per_level.clone()),
-            ),
-            z2d: log.declare(
-                FieldSpec::new("z2d", &[CHANNELS], mixed("m/s", "rad/s"), "velocity-level virtual control per channel")
-                    .labels(per_channel),
-            ),
-            z3d: log.declare(
-                FieldSpec::new(
-                    "z3d",
-                    &[CHANNELS],
-                    mixed("m/s^2", "rad/s^2"),
-                    "acceleration-level virtual control per channel",
-                )
-                .labels(per_channel),
-            ),
-            w: log.declare(
-                FieldSpec::new("w", &[CHANNELS], mixed("m/s^3", "rad/s^3"), "commanded rate of z3 per channel")
-                    .labels(per_channel),
-            ),
-            u_requested: log.declare(
-                FieldSpec::new(
-                    "u_requested",
-                    &[n_act],
-                    "rad/s (tilt rates), rad/s^2 (rotor accelerations)",
-                    "actuator rates the allocation asked for, before limits",
-                )
-                .labels(actuator_labels(n_act / 3)),
-            ),
-            allocation_scale: log.declare(
-                FieldSpec::new(
-                    "allocation_scale",
-                    &[3],
-                    "1",
-                    "fractions of the rotational and translational demand and the null-space pull applied",
-                )
-                .labels(["rotation", "translation", "null_space"]),
-            ),
-            adaptive_gain: log.declare(
-                FieldSpec::new("adaptive_gain", &[CHANNELS, 3], "1", "adaptive gains lambda per channel and level")
-                    .labels(per_level),
-            ),
-            adaptive_switching_gain: log.declare(
-                FieldSpec::new(
-                    "adaptive_switching_gain",
-                    &[CHANNELS],
-                    mixed("m/s^3", "rad/s^3"),
-                    "adaptive part of the switching gain D per channel",
-                )
-                .labels(per_channel),
-            ),
+            chains: ChainChannels::declare(log, n_rotors, "sliding variables s_1..s_3 per channel"),
             swing_feedback: log.declare(
                 FieldSpec::new(
                     "swing_feedback",
@@ -592,19 +521,18 @@ impl ControlLaw for Mssc {
 
     fn record(&self, log: &mut Log, states: &[f64]) {
         let (c, s) = (&self.channels, &self.last);
-        log.put_iter(c.sliding, s.chains.iter().flat_map(|c| c.s));
-        log.put_iter(c.z2d, s.chains.iter().map(|c| c.z2d));
-        log.put_iter(c.z3d, s.chains.iter().map(|c| c.z3d));
-        log.put_iter(c.w, s.chains.iter().map(|c| c.w));
-        log.put(c.u_requested, &s.allocation.requested);
-        log.put(c.allocation_scale, &s.allocation.scale);
-        if self.config.adaptive.is_none() {
-            log.put(c.adaptive_gain, &[0.0; LAMBDAS]);
-            log.put(c.adaptive_switching_gain, &[0.0; CHANNELS]);
-        } else {
-            log.put(c.adaptive_gain, &states[..LAMBDAS]);
-            log.put(c.adaptive_switching_gain, &states[LAMBDAS..ADAPTIVE_STATES]);
-        }
+        let adaptive = self
+            .config
+            .adaptive
+            .as_ref()
+            .map(|_| &states[..ADAPTIVE_STATES]);
+        c.chains.record(
+            log,
+            &s.chains,
+            &s.allocation.requested,
+            &s.allocation.scale,
+            adaptive,
+        );
         log.put(c.swing_feedback, &s.swing_feedback);
     }
 
