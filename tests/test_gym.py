@@ -73,8 +73,12 @@ def test_reset_draws_target_and_start_within_their_ranges():
 def test_observation_round_trip_and_payload_offset():
     env = make().unwrapped
     obs, _ = env.reset(seed=5)
-    for _ in range(30):
-        obs, *_ = env.step(env.action_space.sample() * 0.1)
+    # Seeded actions (the action space's own generator is not the env's): 0.2 s of random
+    # rates at a tenth of their limits moves every state without ending the episode.
+    env.action_space.seed(5)
+    for _ in range(20):
+        obs, _, terminated, truncated, info = env.step(env.action_space.sample() * 0.1)
+        assert not (terminated or truncated), info
     assert obs.dtype == np.float32
     state, payload = env.observation_to_state(obs)
     n = len(state)
