@@ -75,6 +75,12 @@ def slack_recovery() -> None:
     for name in sc.controllers:
         r, _ = sc.run(name)
         vel = r.payload_velocity
+        if r.cable_taut.all():
+            print(
+                f"slack_recovery/{name}: status {r.status}, the cable taut throughout "
+                f"(minimum tension {r.tension.min():.2f} N)"
+            )
+            continue
         free = -k / m * np.linalg.norm(vel, axis=1)[:, None] * vel - [0.0, 0.0, g]
         slack = ~r.cable_taut
         inner = np.flatnonzero(slack[:-2] & slack[1:-1] & slack[2:]) + 1
