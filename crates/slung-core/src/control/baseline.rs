@@ -2,13 +2,24 @@
 //! loop, saturated the way the FT-MSSC's chain is (the position error gives a velocity
 //! command within +-v_max, the velocity error an acceleration command within +-a_max, per
 //! axis, with the reference's velocity and acceleration fed forward on top of each, and the
-//! swing feedback added to the velocity command before its limit), and the signals they log.
+//! swing feedback added to the velocity command before its limit), the thrust direction
+//! and attitude target from its acceleration command, the untilted mixer and the servo to
+//! rotor-speed rates, and the signals they log (`BaselineCore`). A baseline adds its
+//! attitude law (the thrust and moment from the attitude target) and its own states.
+
+use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::attitude::{attitude_from_thrust, AttitudeTarget, Jet};
+use super::fixed_rotors::{FixedRotors, RotorServo};
+use super::law::SampleInput;
+use crate::config::{Field, Range, Visitor};
+use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
 use crate::math::euler_from_rotation;
-use crate::reference::ReferenceSample;
+use crate::plant::{Plant, POS, RATE, VEL};
+use crate::reference::{Reference, ReferenceSample};
 
 /// Gains and limits of the translation loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,6 +171,171 @@ impl BaselineChannels {
         log.put(self.thrust_command, &[s.thrust]);
         log.put(self.moment_command, s.moment.as_slice());
         log.put(self.rotor_speed_command, &s.speeds);
+    }
+}
+
+/// The saturation and swing-feedback fields every baseline has, described once.
+pub(crate) fn baseline_limits<V: Visitor>(
+    v: &mut V,
+    v_max: &mut f64,
+    a_max: &mut f64,
+    swing_gain: &mut f64,
+) -> Result<()> {
+    use Range as R;
+    v.number(
+        &Field::new(
+            "v_max",
+            R::POSITIVE,
+            "m/s",
+            "limit on the velocity command's feedback part",
+        ),
+        v_max,
+    )?;
+    v.number(
+        &Field::new(
+            "a_max",
+            R::POSITIVE,
+            "m/s^2",
+            "limit on the acceleration command's feedback part",
+        ),
+        a_max,
+    )?;
+    v.number(
+        &Field::new(
+            "swing_gain",
+            R::NON_NEGATIVE,
+            "1/s",
+            "payload-offset feedback k_s at the velocity level; 0: off",
+        ),
+        swing_gain,
+    )
+}
+
+/// The servo-gain field every baseline has, described once.
+pub(crate) fn servo_gain<V: Visitor>(v: &mut V, gain: &mut f64) -> Result<()> {
+    v.number(
+        &Field::new(
+            "servo_gain",
+            Range::POSITIVE,
+            "1/s",
+            "gain of the servo from commanded rotor speeds to rotor-speed rates",
+        ),
+        gain,
+    )
+}
+
+/// What an attitude law sees at one sample: the vehicle's attitude and body rate, the
+/// force the translation loop asks of the rotors (world frame, gravity included), the
+/// attitude target along it, and the vehicle's inertia.
+pub struct AttitudeInput<'a> {
+    pub rotation: &'a Matrix3<f64>,
+    pub omega: Vector3<f64>,
+    pub force: Vector3<f64>,
+    pub target: &'a AttitudeTarget,
+    /// Principal moments of inertia [kg m^2].
+    pub inertia: Vector3<f64>,
+}
+
+/// The parts both baselines share, bound to one plant.
+#[derive(Debug, Clone)]
+pub struct BaselineCore {
+    pub outer: OuterLoop,
+    pub reference: Arc<dyn Reference>,
+    mixer: FixedRotors,
+    servo: RotorServo,
+    inertia: Vector3<f64>,
+    total_mass: f64,
+    gravity: f64,
+    clipped: Vec<bool>,
+    /// The latest sample's signals.
+    pub last: BaselineSignals,
+    channels: BaselineChannels,
+}
+
+impl BaselineCore {
+    /// The core of the baseline `name` (for errors) on `plant`, its translation loop
+    /// `outer`, its servo gain [1/s].
+    pub fn new(
+        name: &'static str,
+        outer: OuterLoop,
+        servo_gain: f64,
+        reference: Arc<dyn Reference>,
+        plant: &Plant,
+    ) -> Result<Self> {
+        let n = plant.n_rotors();
+        Ok(BaselineCore {
+            outer,
+            reference,
+            mixer: FixedRotors::new(plant, name)?,
+            servo: RotorServo::new(servo_gain, plant),
+            inertia: plant.inertia(),
+            total_mass: plant.total_mass(),
+            gravity: plant.params.gravity,
+            clipped: vec![false; n],
+            last: BaselineSignals {
+                speeds: vec![0.0; n],
+                ..BaselineSignals::default()
+            },
+            channels: BaselineChannels::default(),
+        })
+    }
+
+    pub fn declare_log(&mut self, log: &mut Log) {
+        self.channels = BaselineChannels::declare(log, self.clipped.len());
+    }
+
+    pub fn record(&self, log: &mut Log) {
+        self.channels.record(log, &self.last);
+    }
+
+    /// One sample: the translation loop's command (with `integral` [m/s^2] added, zero
+    /// for none), the force `m (a_c + g e3)` with m the vehicle and payload together, the
+    /// attitude target with body z along it and the reference's heading, then `attitude`'s
+    /// thrust [N] and moment [N m] mixed to rotor speeds that the servo's rates `u` track.
+    pub fn sample(
+        &mut self,
+        input: &SampleInput<'_>,
+        integral: &Vector3<f64>,
+        attitude: impl FnOnce(&AttitudeInput<'_>) -> (f64, Vector3<f64>),
+        u: &mut [f64],
+        saturated: &mut [bool],
+    ) {
+        let (x, rates) = (input.x, input.rates);
+        let reference = self.reference.sample(input.t);
+        let p = Vector3::new(x[POS], x[POS + 1], x[POS + 2]);
+        let v = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
+        let command = self
+            .outer
+            .command(&p, &v, &rates.cable, &reference, integral);
+        let m = self.total_mass;
+        let force = (command.acceleration + Vector3::z() * self.gravity) * m;
+        let target = attitude_from_thrust(
+            &Jet::new(force, reference.jerk * m, reference.snap * m),
+            reference.yaw,
+            reference.yaw_rate,
+            reference.yaw_acceleration,
+        );
+        let (thrust, moment) = attitude(&AttitudeInput {
+            rotation: &rates.rotation,
+            omega: Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]),
+            force,
+            target: &target,
+            inertia: self.inertia,
+        });
+        self.mixer
+            .speeds(thrust, &moment, &mut self.last.speeds, &mut self.clipped);
+        self.servo.rates(
+            x,
+            &self.last.speeds,
+            &self.clipped,
+            input.hold,
+            u,
+            saturated,
+        );
+        self.last.command = command;
+        self.last.attitude = target.rotation;
+        self.last.thrust = thrust;
+        self.last.moment = moment;
     }
 }
 

@@ -15,14 +15,12 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::attitude::{attitude_from_thrust, Jet};
-use super::baseline::{BaselineChannels, BaselineSignals, OuterLoop};
-use super::fixed_rotors::{FixedRotors, RotorServo};
+use super::baseline::{baseline_limits, servo_gain, AttitudeInput, BaselineCore, OuterLoop};
 use super::law::{ControlLaw, SampleInput};
 use crate::config::{Config, Field, Range, Visitor};
 use crate::error::Result;
 use crate::log::Log;
-use crate::plant::{Plant, POS, RATE, VEL};
+use crate::plant::Plant;
 use crate::reference::Reference;
 
 /// Settings of the geometric controller.
@@ -104,56 +102,6 @@ impl Config for GeometricConfig {
     }
 }
 
-/// The saturation and swing-feedback fields every baseline has, described once.
-pub(crate) fn baseline_limits<V: Visitor>(
-    v: &mut V,
-    v_max: &mut f64,
-    a_max: &mut f64,
-    swing_gain: &mut f64,
-) -> Result<()> {
-    use Range as R;
-    v.number(
-        &Field::new(
-            "v_max",
-            R::POSITIVE,
-            "m/s",
-            "limit on the velocity command's feedback part",
-        ),
-        v_max,
-    )?;
-    v.number(
-        &Field::new(
-            "a_max",
-            R::POSITIVE,
-            "m/s^2",
-            "limit on the acceleration command's feedback part",
-        ),
-        a_max,
-    )?;
-    v.number(
-        &Field::new(
-            "swing_gain",
-            R::NON_NEGATIVE,
-            "1/s",
-            "payload-offset feedback k_s at the velocity level; 0: off",
-        ),
-        swing_gain,
-    )
-}
-
-/// The servo-gain field every baseline has, described once.
-pub(crate) fn servo_gain<V: Visitor>(v: &mut V, gain: &mut f64) -> Result<()> {
-    v.number(
-        &Field::new(
-            "servo_gain",
-            Range::POSITIVE,
-            "1/s",
-            "gain of the servo from commanded rotor speeds to rotor-speed rates",
-        ),
-        gain,
-    )
-}
-
 /// Lee et al.'s attitude errors: the error function `Psi = tr(I - R_d^T R)/2`,
 /// `e_R = (R_d^T R - R^T R_d)^v / 2` and `e_Omega = Omega - R^T R_d Omega_d`.
 pub fn attitude_errors(
@@ -176,16 +124,7 @@ pub fn attitude_errors(
 #[derive(Debug, Clone)]
 pub struct Geometric {
     pub config: GeometricConfig,
-    outer: OuterLoop,
-    reference: Arc<dyn Reference>,
-    mixer: FixedRotors,
-    servo: RotorServo,
-    inertia: Vector3<f64>,
-    total_mass: f64,
-    gravity: f64,
-    clipped: Vec<bool>,
-    last: BaselineSignals,
-    channels: BaselineChannels,
+    core: BaselineCore,
 }
 
 impl Geometric {
@@ -198,28 +137,16 @@ impl Geometric {
             &mut config.clone(),
             &crate::config::Path::root().key("controller"),
         )?;
-        let n = plant.n_rotors();
+        let outer = OuterLoop {
+            position_gain: config.k_x / config.k_v,
+            velocity_gain: config.k_v,
+            v_max: config.v_max,
+            a_max: config.a_max,
+            swing_gain: config.swing_gain,
+            cable_length: plant.params.payload.length,
+        };
         Ok(Geometric {
-            outer: OuterLoop {
-                position_gain: config.k_x / config.k_v,
-                velocity_gain: config.k_v,
-                v_max: config.v_max,
-                a_max: config.a_max,
-                swing_gain: config.swing_gain,
-                cable_length: plant.params.payload.length,
-            },
-            reference,
-            mixer: FixedRotors::new(plant, "geometric")?,
-            servo: RotorServo::new(config.servo_gain, plant),
-            inertia: plant.inertia(),
-            total_mass: plant.total_mass(),
-            gravity: plant.params.gravity,
-            clipped: vec![false; n],
-            last: BaselineSignals {
-                speeds: vec![0.0; n],
-                ..BaselineSignals::default()
-            },
-            channels: BaselineChannels::default(),
+            core: BaselineCore::new("geometric", outer, config.servo_gain, reference, plant)?,
             config,
         })
     }
@@ -227,54 +154,27 @@ impl Geometric {
 
 impl ControlLaw for Geometric {
     fn declare_log(&mut self, log: &mut Log) {
-        self.channels = BaselineChannels::declare(log, self.clipped.len());
+        self.core.declare_log(log);
     }
 
     fn sample(&mut self, input: &SampleInput<'_>, u: &mut [f64], saturated: &mut [bool]) {
-        let (x, rates) = (input.x, input.rates);
-        let reference = self.reference.sample(input.t);
-        let p = Vector3::new(x[POS], x[POS + 1], x[POS + 2]);
-        let v = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
-        let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
-        let command = self
-            .outer
-            .command(&p, &v, &rates.cable, &reference, &Vector3::zeros());
-        let m = self.total_mass;
-        let force = (command.acceleration + Vector3::z() * self.gravity) * m;
-        let target = attitude_from_thrust(
-            &Jet::new(force, reference.jerk * m, reference.snap * m),
-            reference.yaw,
-            reference.yaw_rate,
-            reference.yaw_acceleration,
-        );
-        let r = &rates.rotation;
-        let (_, e_r, e_omega) = attitude_errors(r, &target.rotation, &omega, &target.body_rate);
-        let to_body = r.transpose() * target.rotation;
         let (k_r, k_omega) = (self.config.k_r, self.config.k_omega);
-        let j = self.inertia;
-        let moment = (-e_r * k_r - e_omega * k_omega).component_mul(&j)
-            + omega.cross(&j.component_mul(&omega))
-            - (omega.cross(&(to_body * target.body_rate)) - to_body * target.body_accel)
-                .component_mul(&j);
-        let thrust = force.dot(&r.column(2));
-        self.mixer
-            .speeds(thrust, &moment, &mut self.last.speeds, &mut self.clipped);
-        self.servo.rates(
-            x,
-            &self.last.speeds,
-            &self.clipped,
-            input.hold,
-            u,
-            saturated,
-        );
-        self.last.command = command;
-        self.last.attitude = target.rotation;
-        self.last.thrust = thrust;
-        self.last.moment = moment;
+        let attitude = |a: &AttitudeInput<'_>| {
+            let (r, omega, target, j) = (a.rotation, a.omega, a.target, a.inertia);
+            let (_, e_r, e_omega) = attitude_errors(r, &target.rotation, &omega, &target.body_rate);
+            let to_body = r.transpose() * target.rotation;
+            let moment = (-e_r * k_r - e_omega * k_omega).component_mul(&j)
+                + omega.cross(&j.component_mul(&omega))
+                - (omega.cross(&(to_body * target.body_rate)) - to_body * target.body_accel)
+                    .component_mul(&j);
+            (a.force.dot(&r.column(2)), moment)
+        };
+        self.core
+            .sample(input, &Vector3::zeros(), attitude, u, saturated);
     }
 
     fn record(&self, log: &mut Log, _states: &[f64]) {
-        self.channels.record(log, &self.last);
+        self.core.record(log);
     }
 }
 

@@ -9,16 +9,13 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 
-use super::attitude::{attitude_from_thrust, Jet};
-use super::baseline::{BaselineChannels, BaselineSignals, OuterLoop};
-use super::fixed_rotors::{FixedRotors, RotorServo};
-use super::geometric::{baseline_limits, servo_gain};
+use super::baseline::{baseline_limits, servo_gain, AttitudeInput, BaselineCore, OuterLoop};
 use super::law::{ControlLaw, SampleInput, StageInput};
 use crate::config::{Config, Field, Range, Visitor};
 use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
 use crate::math::euler_from_rotation;
-use crate::plant::{Plant, POS, RATE, VEL};
+use crate::plant::{Plant, POS};
 use crate::reference::Reference;
 
 /// The thrust keeps the commanded vertical force up to this tilt's cosine (60 deg): beyond
@@ -131,16 +128,7 @@ impl Config for PidConfig {
 #[derive(Debug, Clone)]
 pub struct Pid {
     pub config: PidConfig,
-    outer: OuterLoop,
-    reference: Arc<dyn Reference>,
-    mixer: FixedRotors,
-    servo: RotorServo,
-    inertia: Vector3<f64>,
-    total_mass: f64,
-    gravity: f64,
-    clipped: Vec<bool>,
-    last: BaselineSignals,
-    channels: BaselineChannels,
+    core: BaselineCore,
     integral: Channel,
 }
 
@@ -150,28 +138,16 @@ impl Pid {
             &mut config.clone(),
             &crate::config::Path::root().key("controller"),
         )?;
-        let n = plant.n_rotors();
+        let outer = OuterLoop {
+            position_gain: config.k_p,
+            velocity_gain: config.k_v,
+            v_max: config.v_max,
+            a_max: config.a_max,
+            swing_gain: config.swing_gain,
+            cable_length: plant.params.payload.length,
+        };
         Ok(Pid {
-            outer: OuterLoop {
-                position_gain: config.k_p,
-                velocity_gain: config.k_v,
-                v_max: config.v_max,
-                a_max: config.a_max,
-                swing_gain: config.swing_gain,
-                cable_length: plant.params.payload.length,
-            },
-            reference,
-            mixer: FixedRotors::new(plant, "pid")?,
-            servo: RotorServo::new(config.servo_gain, plant),
-            inertia: plant.inertia(),
-            total_mass: plant.total_mass(),
-            gravity: plant.params.gravity,
-            clipped: vec![false; n],
-            last: BaselineSignals {
-                speeds: vec![0.0; n],
-                ..BaselineSignals::default()
-            },
-            channels: BaselineChannels::default(),
+            core: BaselineCore::new("pid", outer, config.servo_gain, reference, plant)?,
             integral: Channel::default(),
             config,
         })
@@ -204,7 +180,7 @@ impl ControlLaw for Pid {
     }
 
     fn declare_log(&mut self, log: &mut Log) {
-        self.channels = BaselineChannels::declare(log, self.clipped.len());
+        self.core.declare_log(log);
         self.integral = log.declare(
             FieldSpec::new(
                 "position_error_integral",
@@ -217,55 +193,25 @@ impl ControlLaw for Pid {
     }
 
     fn sample(&mut self, input: &SampleInput<'_>, u: &mut [f64], saturated: &mut [bool]) {
-        let (x, rates) = (input.x, input.rates);
-        let reference = self.reference.sample(input.t);
-        let p = Vector3::new(x[POS], x[POS + 1], x[POS + 2]);
-        let v = Vector3::new(x[VEL], x[VEL + 1], x[VEL + 2]);
-        let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
-        let command = self.outer.command(
-            &p,
-            &v,
-            &rates.cable,
-            &reference,
-            &self.integral_term(input.states),
-        );
-        let m = self.total_mass;
-        let force = (command.acceleration + Vector3::z() * self.gravity) * m;
-        let target = attitude_from_thrust(
-            &Jet::new(force, reference.jerk * m, reference.snap * m),
-            reference.yaw,
-            reference.yaw_rate,
-            reference.yaw_acceleration,
-        );
-        let r = &rates.rotation;
-        let (euler, wanted) = (
-            euler_from_rotation(r),
-            euler_from_rotation(&target.rotation),
-        );
-        let angle_error = Vector3::from_fn(|k, _| wrap(euler[k] - wanted[k]));
-        let moment = (-angle_error * self.config.k_att
-            - (omega - target.body_rate) * self.config.k_rate
-            + target.body_accel)
-            .component_mul(&self.inertia);
-        let thrust = force.z / r[(2, 2)].max(TILT_COMPENSATION_FLOOR);
-        self.mixer
-            .speeds(thrust, &moment, &mut self.last.speeds, &mut self.clipped);
-        self.servo.rates(
-            x,
-            &self.last.speeds,
-            &self.clipped,
-            input.hold,
-            u,
-            saturated,
-        );
-        self.last.command = command;
-        self.last.attitude = target.rotation;
-        self.last.thrust = thrust;
-        self.last.moment = moment;
+        let (k_att, k_rate) = (self.config.k_att, self.config.k_rate);
+        let attitude = |a: &AttitudeInput<'_>| {
+            let (r, target) = (a.rotation, a.target);
+            let (euler, wanted) = (
+                euler_from_rotation(r),
+                euler_from_rotation(&target.rotation),
+            );
+            let angle_error = Vector3::from_fn(|k, _| wrap(euler[k] - wanted[k]));
+            let moment = (-angle_error * k_att - (a.omega - target.body_rate) * k_rate
+                + target.body_accel)
+                .component_mul(&a.inertia);
+            (a.force.z / r[(2, 2)].max(TILT_COMPENSATION_FLOOR), moment)
+        };
+        let integral = self.integral_term(input.states);
+        self.core.sample(input, &integral, attitude, u, saturated);
     }
 
     fn record(&self, log: &mut Log, states: &[f64]) {
-        self.channels.record(log, &self.last);
+        self.core.record(log);
         log.put(self.integral, states);
     }
 
@@ -274,14 +220,14 @@ impl ControlLaw for Pid {
     /// large error that the integral would only wind up on) and the integral term stays
     /// within `integral_limit`.
     fn state_derivative(&self, input: &StageInput<'_>, out: &mut [f64]) {
-        let reference = self.reference.sample(input.t);
+        let reference = self.core.reference.sample(input.t);
         let limit = self.config.integral_limit;
         for c in 0..3 {
             let error = input.x[POS + c] - reference.position[c];
             // The integral term -k_i I moves against the error.
             let push = -error;
             let term = -self.config.k_i * input.states[c];
-            let command = &self.last.command;
+            let command = &self.core.last.command;
             let limited = command.velocity_limited[c] != 0.0 || command.limited[c] != 0.0;
             let capped = (term >= limit && push > 0.0) || (term <= -limit && push < 0.0);
             out[c] = if limited || capped { 0.0 } else { error };
