@@ -252,12 +252,18 @@ def test_holding_in_a_steady_wind_the_payload_hangs_at_the_drag_angle():
 
 
 @pytest.mark.parametrize("washout", [0.0, 2.0])
-def test_a_washout_keeps_the_swing_feedback_from_moving_the_vehicle_off_its_point(washout):
+@pytest.mark.parametrize(
+    ("tilt", "law"), [(True, "robust"), (False, "robust"), (False, "adaptive")]
+)
+def test_a_washout_keeps_the_swing_feedback_from_moving_the_vehicle_off_its_point(
+    washout, tilt, law
+):
     """The same hold with the swing feedback on (k_s = 2/s): the steady drag offset of the
     payload asks the vehicle to move downwind and it settles 18 cm off its point; a 2 s
-    washout passes only the offset's changes, and it holds within 5 cm."""
-    plant = slung.Plant(payload=slung.Payload(drag_area=0.05))
-    control = slung.Controller.preset("robust").with_(swing_gain=2.0, swing_washout=washout)
+    washout passes only the offset's changes, and it holds within 5 cm. The same on the
+    quadrotor (the cascade; its washout states after the adaptive ones)."""
+    plant = slung.Plant(vehicle=slung.Vehicle(tilt=tilt), payload=slung.Payload(drag_area=0.05))
+    control = slung.Controller.preset(law).with_(swing_gain=2.0, swing_washout=washout)
     result = slung.simulate(
         plant,
         control,

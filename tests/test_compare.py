@@ -108,3 +108,21 @@ def test_the_command_checks_its_directory_first_and_reports_the_statuses(tmp_pat
     assert main(["compare", "--out", str(out), "--quiet"]) == 0
     assert (out / "comparison.md").is_file()
     assert main(["compare", "--out", str(out), "--quiet"]) == 0  # its own directory again
+
+
+def test_a_circle_is_a_curve_measured_by_its_tracking_error_and_a_shaped_move_a_step():
+    from slung.batch import Job
+    from slung.evaluation import compare_figures
+
+    circle, move = preset("quad_circle"), preset("step_shaped")
+    assert circle.curve and not move.curve
+    for name in ("robust", "geometric"):
+        result, _ = circle.run(name)
+        f = compare_figures(Job(circle, name, label=name), result)
+        assert f.kind == "curve" and math.isnan(f.arrival_s) and math.isnan(f.delivered_s)
+        # The swing feedback on the offset beyond the circle's quasi-static one: the vehicle
+        # stays on the circle to millimetres (on the plain offset: 6-8 cm).
+        assert 0.0 < f.tracking_rms_m < 0.02, (name, f.tracking_rms_m)
+    result, _ = move.run("robust")
+    f = compare_figures(Job(move, "robust", label="robust"), result)
+    assert f.kind == "step" and f.delivered_s < 6.0 and math.isnan(f.tracking_rms_m)

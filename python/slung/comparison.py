@@ -338,7 +338,9 @@ def render(comparison: Comparison) -> str:
         "to ±v_max and the velocity error's acceleration command to ±a_max, per axis, with "
         "the reference's own velocity and acceleration fed forward on top (values above).",
         "- **Swing feedback**: every controller runs twice, with the payload-offset feedback "
-        "k_s l r(θ) at the velocity level off (k_s = 0) and on (k_s as in each table).",
+        "k_s l (r(θ) − r*) at the velocity level off (k_s = 0) and on (k_s as in each "
+        "table); r* is the offset of a payload carried along the reference without swinging "
+        "(zero on a held target).",
         "- **Scenarios**:",
     ]
     for name, sc in comparison.scenarios.items():
@@ -349,11 +351,13 @@ def render(comparison: Comparison) -> str:
         )
     metrics = next(iter(comparison.scenarios.values())).metrics
     lines += [
-        "- **Figures**: a *step* (a scenario whose targets are held) has its *arrival* "
+        "- **Figures**: a *step* (a scenario whose targets are held, or whose move comes to "
+        "rest) has its *arrival* "
         f"(every axis within {100 * metrics.settling_threshold:g} % of its step for good; an "
         f"axis that does not move within {metrics.position_band:g} m) and its *delivered* "
         f"time (the same and max(|θx|, |θy|) < {metrics.swing_band_deg:g}° from then on), "
-        "from the step, the mean over the moving legs for several; a *curve* its position "
+        "from the step, the mean over the moving legs for several; a *curve* (a reference "
+        "still moving at the end) its position "
         "RMS error from the scenario's tracking start. *Peak swing*: the largest |θx|, |θy| "
         f"of the run; *residual*: the largest over its last {RESIDUAL_WINDOW_S:g} s; "
         "*effort*: sqrt(mean Σ_j (U_j/U_max,j)²), each actuator's rate relative to its limit; "

@@ -238,7 +238,8 @@ class Geometric(_Baseline):
         k_omega: angular-rate gain k_Omega per unit inertia [1/s].
         v_max: limit on the velocity command's feedback part [m/s] (as the FT-MSSC's).
         a_max: limit on the acceleration command's feedback part [m/s^2].
-        swing_gain: payload-offset feedback k_s at the velocity level [1/s]; 0 = off.
+        swing_gain: payload-offset feedback k_s at the velocity level [1/s], on the
+            offset beyond the quasi-static one (as the FT-MSSC's); 0 = off.
         servo_gain: gain of the servo from commanded rotor speeds to rotor-speed rates
             [1/s].
     """
@@ -271,7 +272,8 @@ class Pid(_Baseline):
         k_rate: angular-rate gain per unit inertia [1/s].
         v_max: limit on the velocity command's feedback part [m/s] (as the FT-MSSC's).
         a_max: limit on the acceleration command's feedback part [m/s^2].
-        swing_gain: payload-offset feedback k_s at the velocity level [1/s]; 0 = off.
+        swing_gain: payload-offset feedback k_s at the velocity level [1/s], on the
+            offset beyond the quasi-static one (as the FT-MSSC's); 0 = off.
         servo_gain: gain of the servo from commanded rotor speeds to rotor-speed rates
             [1/s].
     """

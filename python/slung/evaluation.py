@@ -389,8 +389,9 @@ of a run [s]."""
 @dataclass
 class ComparisonFigures:
     """What ``slung compare`` measures of one run (docs/control.md §14). A step scenario
-    (one with legs: targets held) has an arrival and a delivered time and no tracking
-    error; a curve the tracking error and neither time. NaN: undefined or never.
+    (its targets held, or a move that comes to rest) has an arrival and a delivered time
+    and no tracking error; a curve (:attr:`Scenario.curve`: still moving at the end) the
+    tracking error and neither time. NaN: undefined or never.
 
     Attributes:
         kind: ``"step"`` or ``"curve"``.
@@ -443,11 +444,11 @@ def compare_figures(job: Job, result: Result) -> ComparisonFigures:
     t, pos, swing = result.t[:k], result.position[:k], result.swing[:k]
     nan = math.nan
     if k < 2:
-        kind = "step" if sc.legs else "curve"
+        kind = "curve" if sc.curve else "step"
         return ComparisonFigures(str(result.status), kind, 0.0, nan, nan, nan, nan, nan, nan, nan)
     swing_deg = np.degrees(np.abs(swing)).max(axis=1)
     arrival = delivered = rms = nan
-    if sc.legs:
+    if not sc.curve:
         kind = "step"
         metrics = sc.metrics
         arrivals, deliveries = [], []

@@ -27,6 +27,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .control import FEEDBACK, Controller, Feedback
 from .disturbances import DisturbanceSpec, Generated
 from .errors import ParameterError, SlackCableWarning, TheoryWarning
@@ -143,6 +145,16 @@ class Scenario:
         self.controllers = tuple(self.controllers)
         if not self.legs:
             self.legs = legs_from_reference(self.reference, self.initial, self.settings.duration)
+
+    @property
+    def curve(self) -> bool:
+        """Whether the reference is still moving when the run ends (a circle, a
+        figure-eight): such a run is measured by its tracking error, not by an arrival
+        and a delivery (a move that comes to rest, such as ``step_shaped``'s, is a step)."""
+        if not isinstance(self.reference, Trajectory):
+            return False
+        end = self.reference.sample([self.settings.duration])["velocity"][0]
+        return bool(np.linalg.norm(end) > 1e-9)
 
     @property
     def random(self) -> bool:

@@ -381,10 +381,10 @@ fn geometric_and_cascade_track_the_circle() {
                 out.status
             );
             assert_eq!(out.status, RunStatus::Ok);
-            // With the reference's feed-forward the error is millimetres; the swing feedback
-            // then holds the vehicle toward the payload's steady offset (centimetres).
-            let bound = if swing_gain == 0.0 { 0.02 } else { 0.10 };
-            assert!(rms < bound, "{name}, k_s {swing_gain}: RMS {rms}");
+            // With the reference's feed-forward the error is millimetres. The swing feedback
+            // acts on the payload's offset beyond the quasi-static one of the circle's
+            // acceleration, so it keeps them millimetres (on the plain offset, 6-9 cm).
+            assert!(rms < 0.02, "{name}, k_s {swing_gain}: RMS {rms}");
         }
     }
 }

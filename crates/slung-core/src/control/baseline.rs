@@ -14,6 +14,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::attitude::{attitude_from_thrust, AttitudeTarget, Jet};
 use super::fixed_rotors::{FixedRotors, RotorServo};
 use super::law::SampleInput;
+use super::swing;
 use crate::config::{Field, Range, Visitor};
 use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
@@ -34,6 +35,8 @@ pub struct OuterLoop {
     pub swing_gain: f64,
     /// Cable length l [m].
     pub cable_length: f64,
+    /// Gravity g [m/s^2] (the swing feedback's quasi-static offset).
+    pub gravity: f64,
 }
 
 /// What the translation loop asks for at one sample.
@@ -72,7 +75,13 @@ impl OuterLoop {
         reference: &ReferenceSample,
         integral: &Vector3<f64>,
     ) -> OuterCommand {
-        let offset = cable * (self.swing_gain * self.cable_length);
+        // The FT-MSSC's swing feedback (without its washout): the offset beyond the
+        // quasi-static one of the reference's acceleration.
+        let offset = swing::feedback(
+            swing::input(cable, reference, self.cable_length, self.gravity),
+            None,
+            self.swing_gain * self.cable_length,
+        );
         let mut out = OuterCommand::default();
         for c in 0..3 {
             let swing = if c < 2 { offset[c] } else { 0.0 };
@@ -351,6 +360,7 @@ mod tests {
             a_max: 1.5,
             swing_gain: 2.0,
             cable_length: 1.0,
+            gravity: 9.81,
         }
     }
 
@@ -363,8 +373,15 @@ mod tests {
         let v = Vector3::new(0.45, -0.4, 0.1);
         let cable = Vector3::new(0.01, -0.02, -1.0).normalize();
         let c = loop_().command(&p, &v, &cable, &r, &Vector3::new(0.01, 0.0, 0.0));
+        // The payload carried along the reference without swinging hangs along
+        // -(a_ref + g e3): the feedback acts on the offset beyond that.
+        let hanging = -(r.acceleration + Vector3::z() * 9.81).normalize();
         for k in 0..3 {
-            let swing = if k < 2 { 2.0 * cable[k] } else { 0.0 };
+            let swing = if k < 2 {
+                2.0 * (cable[k] - hanging[k])
+            } else {
+                0.0
+            };
             let vel = r.velocity[k] - 2.0 * (p[k] - r.position[k]) + swing;
             let extra = if k == 0 { 0.01 } else { 0.0 };
             let acc = r.acceleration[k] + 5.0 * (vel - v[k]) + extra;

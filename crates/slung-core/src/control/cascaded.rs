@@ -28,6 +28,7 @@ use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPo
 use super::fixed_rotors::ActuatorRange;
 use super::law::{ControlLaw, SampleInput, StageInput};
 use super::signals::ChainChannels;
+use super::swing::{self, WASHOUT_STATES};
 use super::{MassModel, MsscConfig};
 use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
@@ -47,11 +48,16 @@ pub struct CascadeSample {
     pub target: Option<AttitudeTarget>,
     /// The allocation over the rotor speeds.
     pub allocation: Allocation,
+    /// The swing feedback's input and the feedback added to z2d of x and y [m/s].
+    pub swing_input: [f64; 2],
+    pub swing_feedback: [f64; 2],
 }
 
 /// The chains at one state, with what the cascade derived between its two halves.
 struct Cascade {
     chains: [ChainOutput; CHANNELS],
+    swing_input: [f64; 2],
+    swing_feedback: [f64; 2],
     force: Vector3<f64>,
     target: AttitudeTarget,
     reference: ReferenceSample,
@@ -81,6 +87,7 @@ pub struct CascadedMssc {
     vehicle_mass: f64,
     total_mass: f64,
     weight: f64,
+    gravity: f64,
     cable_length: f64,
     hover_speed: f64,
     n_rotors: usize,
@@ -94,6 +101,7 @@ struct CascadeChannels {
     chains: ChainChannels,
     attitude_target: Channel,
     force_command: Channel,
+    swing_feedback: Channel,
 }
 
 impl CascadedMssc {
@@ -142,6 +150,7 @@ impl CascadedMssc {
             vehicle_mass: plant.params.vehicle.mass,
             total_mass: plant.total_mass(),
             weight: plant.total_mass() * plant.params.gravity,
+            gravity: plant.params.gravity,
             cable_length: plant.params.payload.length,
             hover_speed: plant.hover_speed(),
             n_rotors: n,
@@ -183,8 +192,14 @@ impl CascadedMssc {
                 states,
             ),
         };
-        // Swing feedback (docs/spec.md §5): toward the payload's horizontal offset.
-        let offset = rates.cable * (self.config.swing_gain * self.cable_length);
+        // Swing feedback (docs/control.md §7): toward the payload's horizontal offset beyond
+        // the quasi-static one, as the six-channel design's.
+        let swing_input = swing::input(&rates.cable, &reference, self.cable_length, self.gravity);
+        let offset = swing::feedback(
+            swing_input,
+            self.washout_states(states),
+            self.config.swing_gain * self.cable_length,
+        );
         let translation: [ChainInput; 3] = std::array::from_fn(|c| {
             let z = [
                 x[POS + c] - reference.position[c],
@@ -232,9 +247,39 @@ impl CascadedMssc {
         let r_out = evaluate_chains([g, g, g], &self.rotation_powers, &rotation, with_w);
         Cascade {
             chains: std::array::from_fn(|c| if c < 3 { t_out[c] } else { r_out[c - 3] }),
+            swing_input,
+            swing_feedback: offset,
             force,
             target,
             reference,
+        }
+    }
+
+    /// Where the washout states start: after the adaptive ones.
+    fn washout_offset(&self) -> usize {
+        if self.config.adaptive.is_some() {
+            ADAPTIVE_STATES
+        } else {
+            0
+        }
+    }
+
+    /// The washout states, when the swing feedback has a washout.
+    fn washout_states<'s>(&self, states: &'s [f64]) -> Option<&'s [f64]> {
+        let w = self.washout_offset();
+        (self.config.swing_washout > 0.0).then(|| &states[w..w + WASHOUT_STATES])
+    }
+
+    /// The washout states' derivatives from the swing input at that state.
+    fn washout_rates(&self, input: [f64; 2], states: &[f64], out: &mut [f64]) {
+        if self.config.swing_washout > 0.0 {
+            let range = self.washout_offset()..self.washout_offset() + WASHOUT_STATES;
+            swing::washout_rates(
+                input,
+                &states[range.clone()],
+                self.config.swing_washout,
+                &mut out[range],
+            );
         }
     }
 
@@ -337,6 +382,8 @@ impl CascadedMssc {
             }
         }
         self.last.chains = cascade.chains;
+        self.last.swing_input = cascade.swing_input;
+        self.last.swing_feedback = cascade.swing_feedback;
         self.last.force = cascade.force;
         self.last.target = Some(cascade.target);
     }
@@ -349,15 +396,21 @@ impl CascadedMssc {
 
 impl ControlLaw for CascadedMssc {
     fn n_states(&self) -> usize {
-        if self.config.adaptive.is_some() {
-            ADAPTIVE_STATES
+        let washout = if self.config.swing_washout > 0.0 {
+            WASHOUT_STATES
         } else {
             0
-        }
+        };
+        self.washout_offset() + washout
     }
 
     fn state_name(&self, i: usize) -> String {
-        adaptation::state_name(i)
+        let washout = self.washout_offset();
+        if i >= washout {
+            format!("swing_washout[{}]", ["x", "y"][i - washout])
+        } else {
+            adaptation::state_name(i)
+        }
     }
 
     fn declare_log(&mut self, log: &mut Log) {
@@ -386,6 +439,15 @@ impl ControlLaw for CascadedMssc {
                 )
                 .labels(xyz),
             ),
+            swing_feedback: log.declare(
+                FieldSpec::new(
+                    "swing_feedback",
+                    &[2],
+                    "m/s",
+                    "swing feedback added to the velocity virtual control of x and y",
+                )
+                .labels(["x", "y"]),
+            ),
         };
     }
 
@@ -405,7 +467,11 @@ impl ControlLaw for CascadedMssc {
 
     fn record(&self, log: &mut Log, states: &[f64]) {
         let (c, s) = (&self.channels, &self.last);
-        let adaptive = (!states.is_empty()).then_some(states);
+        let adaptive = self
+            .config
+            .adaptive
+            .as_ref()
+            .map(|_| &states[..ADAPTIVE_STATES]);
         c.chains.record(
             log,
             &s.chains,
@@ -418,17 +484,29 @@ impl ControlLaw for CascadedMssc {
             .map_or([f64::NAN; 3], |t| euler_from_rotation(&t.rotation));
         log.put(c.attitude_target, &euler);
         log.put(c.force_command, s.force.as_slice());
+        log.put(c.swing_feedback, &s.swing_feedback);
     }
 
     fn state_derivative(&self, input: &StageInput<'_>, out: &mut [f64]) {
         if self.config.adaptive.is_some() {
             let cascade = self.cascade(input.t, input.x, input.rates, input.states, false);
             self.adaptation_rates(&cascade.chains, input.states, out);
+            self.washout_rates(cascade.swing_input, input.states, out);
+        } else if self.config.swing_washout > 0.0 {
+            let reference = self.reference.sample(input.t);
+            let swing_input = swing::input(
+                &input.rates.cable,
+                &reference,
+                self.cable_length,
+                self.gravity,
+            );
+            self.washout_rates(swing_input, input.states, out);
         }
     }
 
     fn state_derivative_at_sample(&self, input: &StageInput<'_>, out: &mut [f64]) {
-        self.adaptation_rates(&self.last.chains, input.states, out)
+        self.adaptation_rates(&self.last.chains, input.states, out);
+        self.washout_rates(self.last.swing_input, input.states, out);
     }
 
     fn uses_tilt_trig(&self) -> bool {

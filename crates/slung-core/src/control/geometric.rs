@@ -144,6 +144,7 @@ impl Geometric {
             a_max: config.a_max,
             swing_gain: config.swing_gain,
             cable_length: plant.params.payload.length,
+            gravity: plant.params.gravity,
         };
         Ok(Geometric {
             core: BaselineCore::new("geometric", outer, config.servo_gain, reference, plant)?,

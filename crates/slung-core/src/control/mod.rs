@@ -17,6 +17,7 @@ mod open_loop;
 mod pid;
 mod settings;
 mod signals;
+mod swing;
 
 pub use allocation::{Allocation, Allocator};
 pub use attitude::{attitude_from_thrust, AttitudeTarget, Jet};

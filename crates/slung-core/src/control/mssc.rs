@@ -9,6 +9,7 @@ use super::allocation::{Allocator, InputMatrix};
 use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 use super::law::{ControlLaw, SampleInput, StageInput};
 use super::signals::{ChainChannels, CHANNEL_NAMES};
+use super::swing::{self, WASHOUT_STATES};
 use super::{MassModel, MsscConfig};
 use crate::error::{Result, SlungError};
 use crate::log::{Channel, FieldSpec, Log};
@@ -18,8 +19,6 @@ use crate::reference::{Reference, ReferenceSample};
 use crate::rotors::{TiltTrig, WrenchJacobian};
 
 pub use super::adaptation::CHANNELS;
-/// Washout states (x, y) of the swing feedback, after the adaptive ones.
-const WASHOUT_STATES: usize = 2;
 
 /// What one control sample produced.
 #[derive(Debug, Clone, Default)]
@@ -202,35 +201,18 @@ impl Mssc {
         self.chains_with(&reference, swing, x, rates, states, true)
     }
 
-    /// The swing feedback's input (docs/control.md §7): the payload's horizontal offset
-    /// direction r_x,y minus the quasi-static one, that of a payload carried along the
-    /// reference without swinging: along -(a_L + g e3), with the payload's acceleration
-    /// a_L = a_ref + l r'' = a_ref - (l/g) s_ref to first order in l/g (s_ref the
-    /// reference's snap); an offset of about -l a_ref/g.
+    /// The swing feedback's input (`swing::input`).
     #[inline]
     fn swing_input(&self, rates: &Rates, reference: &ReferenceSample) -> [f64; 2] {
-        let a = reference.acceleration - reference.snap * (self.cable_length / self.gravity);
-        let norm = Vector3::new(a.x, a.y, self.gravity + a.z)
-            .norm()
-            .max(f64::MIN_POSITIVE);
-        // `0.0 - a/n` rather than `-a/n`: a step's zero acceleration gives +0, and
-        // `r - (+0)` is r to the bit (`r - (-0)` would turn a hanging payload's -0 into +0).
-        std::array::from_fn(|c| rates.cable[c] - (0.0 - a[c] / norm))
+        swing::input(&rates.cable, reference, self.cable_length, self.gravity)
     }
 
-    /// The swing feedback added to z2d of x and y [m/s]: k_s l times its input, less the
-    /// washout states (which follow the input with time constant tau) when there is one.
+    /// The swing feedback added to z2d of x and y [m/s] (`swing::feedback`).
     #[inline]
     fn swing_feedback(&self, input: [f64; 2], states: &[f64]) -> [f64; 2] {
-        let gain = self.config.swing_gain * self.cable_length;
-        let washout = self.washout_offset();
-        std::array::from_fn(|c| {
-            if self.has_washout() {
-                (input[c] - states[washout + c]) * gain
-            } else {
-                input[c] * gain
-            }
-        })
+        let w = self.washout_offset();
+        let washout = self.has_washout().then(|| &states[w..w + WASHOUT_STATES]);
+        swing::feedback(input, washout, self.config.swing_gain * self.cable_length)
     }
 
     /// The reference's body rate and its derivative in the body frame: the heading's
@@ -347,14 +329,17 @@ impl Mssc {
         self.washout_rates(swing, states, out);
     }
 
-    /// The washout states' derivatives, (input - state)/tau: a first-order lag whose
-    /// difference from the input is the high-passed input.
+    /// The washout states' derivatives (`swing::washout_rates`).
     fn washout_rates(&self, input: [f64; 2], states: &[f64], out: &mut [f64]) {
         if self.has_washout() {
             let w = self.washout_offset();
-            for c in 0..WASHOUT_STATES {
-                out[w + c] = (input[c] - states[w + c]) / self.config.swing_washout;
-            }
+            let range = w..w + WASHOUT_STATES;
+            swing::washout_rates(
+                input,
+                &states[range.clone()],
+                self.config.swing_washout,
+                &mut out[range],
+            );
         }
     }
 

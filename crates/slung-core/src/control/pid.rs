@@ -145,6 +145,7 @@ impl Pid {
             a_max: config.a_max,
             swing_gain: config.swing_gain,
             cable_length: plant.params.payload.length,
+            gravity: plant.params.gravity,
         };
         Ok(Pid {
             core: BaselineCore::new("pid", outer, config.servo_gain, reference, plant)?,
