@@ -99,6 +99,17 @@ def test_run_one_controller(tmp_path, capsys):
     assert "== robust ==" in text and "adaptive" not in text.split("==", 1)[1]
 
 
+def test_run_reports_a_curve_by_its_tracking_error_and_a_step_by_its_delivery(tmp_path, capsys):
+    assert main(["run", "quad_circle", "--controller", "robust", "--out", str(tmp_path / "c")]) == 0
+    out = capsys.readouterr().out
+    rms = [line for line in out.splitlines() if line.startswith("tracking RMS over t >= 5 s")]
+    assert len(rms) == 1 and float(rms[0].rsplit(":", 1)[1]) < 0.02
+    assert "arrival" not in out and "delivered" not in out
+    assert main(["run", "quad_step", "--controller", "pid", "--out", str(tmp_path / "s")]) == 0
+    out = capsys.readouterr().out
+    assert "delivered [s]: 6.8" in out and "tracking RMS" not in out
+
+
 def test_run_bad_file_names_file_and_key(tmp_path, capsys):
     path = tmp_path / "bad.toml"
     path.write_text("[reference]\ntimes = [0.0]\npositions = [[1, 0, 0]]\n[settings]\nstep = 1\n")

@@ -20,7 +20,6 @@ def main(args: argparse.Namespace) -> int:
     from ..batch import Job, run_many
     from ..disturbances import Generated
     from ..evaluation import evaluate, json_clean
-    from ..metrics import delivery_time
     from ..plots import plot_inputs, plot_states, run_events
     from ..result import Result
 
@@ -43,37 +42,12 @@ def main(args: argparse.Namespace) -> int:
     print(f"{scenario.name}: {scenario.description}")
     if scenario.random:
         print(f"seed {seed}, amplitude {scenario.amplitude:g}")
-    last, bands = scenario.legs[-1], scenario.metrics
     for job, (result, generated) in zip(jobs, pairs):
         rec = evaluate(job, result, generated)
         records[job.label] = rec
         print(f"\n== {job.label} ==")
         print(result.summary())
-        arrival = rec.extra.settling_s
-        residual = rec.run.swing_deg.residual
-        if math.isnan(arrival):
-            print("arrival: never (not all axes inside their settling bands)")
-        else:
-            print(
-                f"arrival [s]: {arrival:.3f}; residual swing after it [deg]: "
-                + ", ".join(f"{v:.3f}" for v in residual)
-            )
-        if len(result.t) >= 2:
-            delivered = delivery_time(
-                result.t,
-                result.position,
-                result.swing,
-                last.origin,
-                last.target,
-                settling_threshold=bands.settling_threshold,
-                position_band=bands.position_band,
-                swing_band_deg=bands.swing_band_deg,
-            )
-            when = "never" if math.isnan(delivered) else f"{delivered:.3f}"
-            print(
-                f"delivered [s]: {when} (at the last target and the payload within "
-                f"{bands.swing_band_deg:g} deg from then on)"
-            )
+        _print_figures(scenario, rec, result)
     print(f"\n{len(jobs)} run(s) in {elapsed:.1f} s")
     if out is not None:
         runs = {job.label: res for job, (res, _g) in zip(jobs, pairs)}
@@ -105,6 +79,44 @@ def main(args: argparse.Namespace) -> int:
             out.write_text(metrics, json.dumps(json_clean(doc), indent=1) + "\n")
         print("wrote " + ", ".join(str(p) for p in out.written))
     return 0 if all(res.status == "ok" for res, _g in pairs) else 1
+
+
+def _print_figures(scenario: Any, rec: Any, result: Any) -> None:
+    """A curve's tracking error, or a step's arrival and delivered time."""
+    from ..metrics import delivery_time, tracking_rms
+
+    bands = scenario.metrics
+    if scenario.curve:
+        sel = result.t >= bands.tracking_from
+        if sel.sum() >= 2 and "reference" in result.arrays:
+            rms = tracking_rms(result.t[sel], result.position[sel], result.reference[sel])
+            print(f"tracking RMS over t >= {bands.tracking_from:g} s [m]: {rms:.4f}")
+        return
+    arrival = rec.extra.settling_s
+    residual = rec.run.swing_deg.residual
+    if math.isnan(arrival):
+        print("arrival: never (not all axes inside their settling bands)")
+    else:
+        print(
+            f"arrival [s]: {arrival:.3f}; residual swing after it [deg]: "
+            + ", ".join(f"{v:.3f}" for v in residual)
+        )
+    if len(result.t) >= 2:
+        delivered = delivery_time(
+            result.t,
+            result.position,
+            result.swing,
+            scenario.legs[-1].origin,
+            scenario.legs[-1].target,
+            settling_threshold=bands.settling_threshold,
+            position_band=bands.position_band,
+            swing_band_deg=bands.swing_band_deg,
+        )
+        when = "never" if math.isnan(delivered) else f"{delivered:.3f}"
+        print(
+            f"delivered [s]: {when} (at the last target and the payload within "
+            f"{bands.swing_band_deg:g} deg from then on)"
+        )
 
 
 def _streamed(jobs: list[Any], folder: str, force: bool) -> list[tuple[Any, Any]]:
