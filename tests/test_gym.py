@@ -181,9 +181,26 @@ def test_reward_is_the_documented_sum():
     assert reward == pytest.approx(expected, rel=1e-12)
 
 
-def test_setpoint_action_moves_the_mssc_target():
-    # a = (0.25, 0, 0) asks for target + 0.25 * setpoint_range along x: the FT-MSSC holds it.
-    env = make(action_mode="setpoint", time_limit=6.0, setpoint_range=2.0).unwrapped
+@pytest.mark.parametrize(
+    ("tilt", "controller"),
+    [
+        (True, None),
+        (False, None),
+        (False, slung.Geometric()),
+        (False, slung.Pid()),
+    ],
+    ids=["six-channel", "cascaded", "geometric", "pid"],
+)
+def test_setpoint_action_moves_the_controllers_target(tilt, controller):
+    # a = (0.25, 0, 0) asks for target + 0.25 * setpoint_range along x: the law holds it,
+    # on either vehicle (every tracking law takes the set-point through Run.set_command).
+    env = make(
+        action_mode="setpoint",
+        time_limit=10.0,
+        setpoint_range=2.0,
+        plant=slung.Plant(vehicle=slung.Vehicle(tilt=tilt)),
+        controller=controller,
+    ).unwrapped
     env.reset(seed=3, options={"target": (1.0, -1.0, 0.5)})
     action = np.array([0.25, 0.0, 0.0], np.float32)
     while True:

@@ -260,7 +260,7 @@ class Run:
 
     def set_command(self, command: Sequence[float]) -> None:
         """Replace the controller's command from the next sample on: the open loop's 3n
-        actuator rates (clipped to the rate limits), or the FT-MSSC's position set-point
+        actuator rates (clipped to the rate limits), or a tracking law's position set-point
         (x, y, z) [m], which replaces the reference's position (its attitude still
         applies). A wrong length or a non-finite value raises ``ParameterError``."""
 

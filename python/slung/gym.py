@@ -28,7 +28,7 @@ from gymnasium import spaces
 
 from . import _core
 from .animate import Scene, VehiclePose, rotation_from_quat
-from .control import Controller, OpenLoop
+from .control import FEEDBACK, Controller, Feedback, OpenLoop
 from .errors import parameter_error
 from .params import Initial, Plant, Settings
 from .schedules import Waypoints
@@ -90,9 +90,11 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     - ``action_mode="rates"``: the 3n actuator rates U (alpha, beta, omega rates of each
       rotor) as fractions of their limits (``plant.limits.tilt_rate_max``,
       ``omega_rate_max``), held for the env step (the open loop);
-    - ``action_mode="setpoint"``: a position set-point of the FT-MSSC (``controller``,
-      default the robust preset) relative to the target, ``p_set = p* + setpoint_range
-      a`` [m] (a = 0 asks the controller for the target itself).
+    - ``action_mode="setpoint"``: a position set-point of a tracking controller
+      (``controller``: the FT-MSSC, default the robust preset, or a baseline,
+      :class:`slung.Geometric` or :class:`slung.Pid`; on either vehicle) relative to the
+      target, ``p_set = p* + setpoint_range a`` [m] (a = 0 asks the controller for the
+      target itself).
 
     **Observation** (float32, 20 + 3n values): the plant state with the position taken
     from the target and the payload offset appended, each scaled (``(z - offset) /
@@ -119,7 +121,7 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         *,
         action_mode: str = "rates",
         plant: Plant | None = None,
-        controller: Controller | None = None,
+        controller: Feedback | None = None,
         time_limit: float = 10.0,
         action_period: float = 0.01,
         dt: float = 1e-3,
@@ -151,7 +153,11 @@ class DeliveryEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         self.render_mode = render_mode
         self.action_mode = action_mode
         self.plant = Plant() if plant is None else plant
-        self.controller = Controller() if controller is None else controller
+        if controller is not None and not isinstance(controller, FEEDBACK):
+            raise parameter_error(
+                "controller", controller, "a slung.Controller, slung.Geometric or slung.Pid"
+            )
+        self.controller: Feedback = Controller() if controller is None else controller
         self.weights = RewardWeights() if weights is None else weights
         self.ranges = {
             "target": target_range,

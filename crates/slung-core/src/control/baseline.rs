@@ -14,6 +14,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::attitude::{attitude_from_thrust, AttitudeTarget, Jet};
 use super::fixed_rotors::{FixedRotors, RotorServo};
 use super::law::SampleInput;
+use super::setpoint::Tracked;
 use super::swing;
 use crate::config::{Field, Range, Visitor};
 use crate::error::Result;
@@ -249,7 +250,7 @@ pub struct AttitudeInput<'a> {
 #[derive(Debug, Clone)]
 pub struct BaselineCore {
     pub outer: OuterLoop,
-    pub reference: Arc<dyn Reference>,
+    pub reference: Tracked,
     mixer: FixedRotors,
     servo: RotorServo,
     inertia: Vector3<f64>,
@@ -274,7 +275,7 @@ impl BaselineCore {
         let n = plant.n_rotors();
         Ok(BaselineCore {
             outer,
-            reference,
+            reference: Tracked::new(reference),
             mixer: FixedRotors::new(plant, name)?,
             servo: RotorServo::new(servo_gain, plant),
             inertia: plant.inertia(),
@@ -291,6 +292,12 @@ impl BaselineCore {
 
     pub fn declare_log(&mut self, log: &mut Log) {
         self.channels = BaselineChannels::declare(log, self.clipped.len());
+    }
+
+    /// A position set-point (x, y, z) [m] in place of the reference's position from the
+    /// next sample on (`ControlLaw::set_command`).
+    pub fn set_command(&mut self, command: &[f64]) -> Result<()> {
+        self.reference.set(command)
     }
 
     pub fn record(&self, log: &mut Log) {

@@ -27,6 +27,7 @@ use super::attitude::{attitude_from_thrust, AttitudeTarget, Jet};
 use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 use super::fixed_rotors::ActuatorRange;
 use super::law::{ControlLaw, SampleInput, StageInput};
+use super::setpoint::Tracked;
 use super::signals::ChainChannels;
 use super::swing::{self, WASHOUT_STATES};
 use super::{MassModel, MsscConfig};
@@ -71,7 +72,7 @@ pub struct CascadedMssc {
     rotation: ChainGains,
     translation_powers: ChainPowers<3>,
     rotation_powers: ChainPowers<3>,
-    reference: Arc<dyn Reference>,
+    reference: Tracked,
     allocator: Allocator,
     jacobian: WrenchJacobian,
     /// B's rotor-speed columns.
@@ -136,7 +137,7 @@ impl CascadedMssc {
             rotation_powers: ChainPowers::new([r, r, r]),
             translation,
             rotation,
-            reference,
+            reference: Tracked::new(reference),
             allocator: Allocator::new(weight),
             jacobian: vec![[0.0; 6]; 3 * n],
             input: vec![[0.0; 6]; n],
@@ -511,5 +512,11 @@ impl ControlLaw for CascadedMssc {
 
     fn uses_tilt_trig(&self) -> bool {
         true
+    }
+
+    /// A position set-point (x, y, z) [m] in place of the reference's position from the
+    /// next sample on, as the six-channel design's.
+    fn set_command(&mut self, command: &[f64]) -> Result<()> {
+        self.reference.set(command)
     }
 }

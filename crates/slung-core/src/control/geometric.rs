@@ -177,6 +177,10 @@ impl ControlLaw for Geometric {
     fn record(&self, log: &mut Log, _states: &[f64]) {
         self.core.record(log);
     }
+
+    fn set_command(&mut self, command: &[f64]) -> Result<()> {
+        self.core.set_command(command)
+    }
 }
 
 #[cfg(test)]

@@ -81,13 +81,13 @@ pub trait ControlLaw: Send + Sync {
     }
 
     /// Replaces the law's command from outside the run, applied from the next sample on:
-    /// the open loop's 3n actuator rates, the FT-MSSC's position set-point (an agent's
-    /// action). Laws without one refuse.
+    /// the open loop's 3n actuator rates, a tracking law's position set-point (an agent's
+    /// action; `setpoint::Tracked`). Laws without one refuse.
     fn set_command(&mut self, _command: &[f64]) -> Result<()> {
         Err(SlungError::invalid(
             "command",
             "a command",
-            "a controller that takes commands (the open loop, the FT-MSSC)",
+            "a controller that takes commands (the open loop, a law that tracks a reference)",
         ))
     }
 }

@@ -15,6 +15,7 @@ mod law;
 mod mssc;
 mod open_loop;
 mod pid;
+mod setpoint;
 mod settings;
 mod signals;
 mod swing;

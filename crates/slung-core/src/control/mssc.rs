@@ -8,6 +8,7 @@ use super::adaptation::{self, ADAPTIVE_STATES};
 use super::allocation::{Allocator, InputMatrix};
 use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 use super::law::{ControlLaw, SampleInput, StageInput};
+use super::setpoint::Tracked;
 use super::signals::{ChainChannels, CHANNEL_NAMES};
 use super::swing::{self, WASHOUT_STATES};
 use super::{MassModel, MsscConfig};
@@ -51,7 +52,7 @@ pub struct Mssc {
     rotation: ChainGains,
     /// The six chains' exponents, from `translation` (x, y, z) and `rotation`.
     powers: ChainPowers<CHANNELS>,
-    reference: Arc<dyn Reference>,
+    reference: Tracked,
     allocator: Allocator,
     jacobian: WrenchJacobian,
     input: InputMatrix,
@@ -72,7 +73,6 @@ pub struct Mssc {
     hold: f64,
     /// A position set from outside the run (`set_command`) that replaces the reference's
     /// position from the next sample on; the reference's attitude still applies.
-    commanded_position: Option<Vector3<f64>>,
     channels: MsscChannels,
 }
 
@@ -131,7 +131,7 @@ impl Mssc {
             translation,
             rotation,
             powers,
-            reference,
+            reference: Tracked::new(reference),
             allocator: Allocator::new(weight),
             jacobian: vec![[0.0; 6]; n_act],
             input: vec![[0.0; 6]; n_act],
@@ -146,7 +146,6 @@ impl Mssc {
             cable_length: plant.params.payload.length,
             gravity: plant.params.gravity,
             hold: 0.0,
-            commanded_position: None,
             channels: MsscChannels::default(),
             config,
         })
@@ -196,7 +195,7 @@ impl Mssc {
         rates: &Rates,
         states: &[f64],
     ) -> [ChainOutput; CHANNELS] {
-        let reference = self.reference_at(t);
+        let reference = self.reference.sample(t);
         let swing = self.swing_input(rates, &reference);
         self.chains_with(&reference, swing, x, rates, states, true)
     }
@@ -230,17 +229,6 @@ impl Mssc {
         let up = rates.rotation.transpose() * Vector3::z();
         let spin = up * reference.yaw_rate;
         (spin, up * reference.yaw_acceleration - omega.cross(&spin))
-    }
-
-    /// The reference at time t, its position replaced by the commanded set-point when one
-    /// was given (`set_command`).
-    #[inline]
-    fn reference_at(&self, t: f64) -> ReferenceSample {
-        let mut reference = self.reference.sample(t);
-        if let Some(p) = self.commanded_position {
-            reference.position = p;
-        }
-        reference
     }
 
     /// `chains` at a sampled reference and swing input, with the commanded rates w only
@@ -320,7 +308,7 @@ impl Mssc {
         if self.config.adaptive.is_none() && !self.has_washout() {
             return;
         }
-        let reference = self.reference_at(t);
+        let reference = self.reference.sample(t);
         let swing = self.swing_input(rates, &reference);
         if self.config.adaptive.is_some() {
             let chains = self.chains_with(&reference, swing, x, rates, states, false);
@@ -396,7 +384,7 @@ impl Mssc {
             None => plant.rotors.wrench_jacobian(act, &mut self.jacobian),
         }
         self.hold = hold;
-        let reference = self.reference_at(t);
+        let reference = self.reference.sample(t);
         let swing = self.swing_input(rates, &reference);
         let chains = self.chains_with(&reference, swing, x, rates, states, true);
 
@@ -537,22 +525,7 @@ impl ControlLaw for Mssc {
     /// The command is a position set-point p_ref (x, y, z) [m] that replaces the
     /// reference's position from the next sample on (an agent moving the target).
     fn set_command(&mut self, command: &[f64]) -> Result<()> {
-        let &[x, y, z] = command else {
-            return Err(SlungError::invalid(
-                "command",
-                format!("{} values", command.len()),
-                "a position set-point (x, y, z) [m]: 3 values",
-            ));
-        };
-        if let Some(i) = command.iter().position(|v| !v.is_finite()) {
-            return Err(SlungError::invalid(
-                format!("command[{i}]"),
-                crate::config::python_float(command[i]),
-                "a finite position [m]",
-            ));
-        }
-        self.commanded_position = Some(Vector3::new(x, y, z));
-        Ok(())
+        self.reference.set(command)
     }
 }
 

@@ -216,6 +216,10 @@ impl ControlLaw for Pid {
         log.put(self.integral, states);
     }
 
+    fn set_command(&mut self, command: &[f64]) -> Result<()> {
+        self.core.set_command(command)
+    }
+
     /// The position error, integrated only while neither command of its axis is at its
     /// limit (conditional integration, as of the latest sample: a limited command means a
     /// large error that the integral would only wind up on) and the integral term stays
