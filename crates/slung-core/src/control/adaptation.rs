@@ -13,6 +13,15 @@ pub const LAMBDAS: usize = 3 * CHANNELS;
 /// The lambdas, then one adaptive switching gain per channel.
 pub const ADAPTIVE_STATES: usize = LAMBDAS + CHANNELS;
 
+/// The adaptive states a law with `adaptive` has (none for a robust law).
+pub fn n_states(adaptive: Option<&AdaptiveConfig>) -> usize {
+    if adaptive.is_some() {
+        ADAPTIVE_STATES
+    } else {
+        0
+    }
+}
+
 /// The name of adaptive state `i`.
 pub fn state_name(i: usize) -> String {
     if i < LAMBDAS {

@@ -15,7 +15,7 @@ use super::attitude::{attitude_from_thrust, AttitudeTarget, Jet};
 use super::fixed_rotors::{FixedRotors, RotorServo};
 use super::law::SampleInput;
 use super::setpoint::Tracked;
-use super::swing;
+use super::swing::SwingFeedback;
 use crate::config::{Field, Range, Visitor};
 use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
@@ -32,12 +32,8 @@ pub struct OuterLoop {
     pub velocity_gain: f64,
     pub v_max: f64,
     pub a_max: f64,
-    /// Payload-offset feedback k_s at the velocity level [1/s] (the FT-MSSC's).
-    pub swing_gain: f64,
-    /// Cable length l [m].
-    pub cable_length: f64,
-    /// Gravity g [m/s^2] (the swing feedback's quasi-static offset).
-    pub gravity: f64,
+    /// The FT-MSSC's swing feedback at the velocity level, without a washout.
+    pub swing: SwingFeedback,
 }
 
 /// What the translation loop asks for at one sample.
@@ -76,13 +72,7 @@ impl OuterLoop {
         reference: &ReferenceSample,
         integral: &Vector3<f64>,
     ) -> OuterCommand {
-        // The FT-MSSC's swing feedback (without its washout): the offset beyond the
-        // quasi-static one of the reference's acceleration.
-        let offset = swing::feedback(
-            swing::input(cable, reference, self.cable_length, self.gravity),
-            None,
-            self.swing_gain * self.cable_length,
-        );
+        let offset = self.swing.feedback(self.swing.input(cable, reference), &[]);
         let mut out = OuterCommand::default();
         for c in 0..3 {
             let swing = if c < 2 { offset[c] } else { 0.0 };
@@ -365,9 +355,7 @@ mod tests {
             velocity_gain: 5.0,
             v_max: 1.0,
             a_max: 1.5,
-            swing_gain: 2.0,
-            cable_length: 1.0,
-            gravity: 9.81,
+            swing: SwingFeedback::new(2.0, 1.0, 9.81, 0.0, 0),
         }
     }
 

@@ -29,7 +29,7 @@ use super::fixed_rotors::ActuatorRange;
 use super::law::{ControlLaw, SampleInput, StageInput};
 use super::setpoint::Tracked;
 use super::signals::ChainChannels;
-use super::swing::{self, WASHOUT_STATES};
+use super::swing::SwingFeedback;
 use super::{MassModel, MsscConfig};
 use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
@@ -88,8 +88,7 @@ pub struct CascadedMssc {
     vehicle_mass: f64,
     total_mass: f64,
     weight: f64,
-    gravity: f64,
-    cable_length: f64,
+    swing: SwingFeedback,
     hover_speed: f64,
     n_rotors: usize,
     /// Control period of the latest sample [s] (0 before the first).
@@ -151,8 +150,13 @@ impl CascadedMssc {
             vehicle_mass: plant.params.vehicle.mass,
             total_mass: plant.total_mass(),
             weight: plant.total_mass() * plant.params.gravity,
-            gravity: plant.params.gravity,
-            cable_length: plant.params.payload.length,
+            swing: SwingFeedback::new(
+                config.swing_gain,
+                plant.params.payload.length,
+                plant.params.gravity,
+                config.swing_washout,
+                adaptation::n_states(config.adaptive.as_ref()),
+            ),
             hover_speed: plant.hover_speed(),
             n_rotors: n,
             hold: 0.0,
@@ -195,12 +199,8 @@ impl CascadedMssc {
         };
         // Swing feedback (docs/control.md §7): toward the payload's horizontal offset beyond
         // the quasi-static one, as the six-channel design's.
-        let swing_input = swing::input(&rates.cable, &reference, self.cable_length, self.gravity);
-        let offset = swing::feedback(
-            swing_input,
-            self.washout_states(states),
-            self.config.swing_gain * self.cable_length,
-        );
+        let swing_input = self.swing.input(&rates.cable, &reference);
+        let offset = self.swing.feedback(swing_input, states);
         let translation: [ChainInput; 3] = std::array::from_fn(|c| {
             let z = [
                 x[POS + c] - reference.position[c],
@@ -253,34 +253,6 @@ impl CascadedMssc {
             force,
             target,
             reference,
-        }
-    }
-
-    /// Where the washout states start: after the adaptive ones.
-    fn washout_offset(&self) -> usize {
-        if self.config.adaptive.is_some() {
-            ADAPTIVE_STATES
-        } else {
-            0
-        }
-    }
-
-    /// The washout states, when the swing feedback has a washout.
-    fn washout_states<'s>(&self, states: &'s [f64]) -> Option<&'s [f64]> {
-        let w = self.washout_offset();
-        (self.config.swing_washout > 0.0).then(|| &states[w..w + WASHOUT_STATES])
-    }
-
-    /// The washout states' derivatives from the swing input at that state.
-    fn washout_rates(&self, input: [f64; 2], states: &[f64], out: &mut [f64]) {
-        if self.config.swing_washout > 0.0 {
-            let range = self.washout_offset()..self.washout_offset() + WASHOUT_STATES;
-            swing::washout_rates(
-                input,
-                &states[range.clone()],
-                self.config.swing_washout,
-                &mut out[range],
-            );
         }
     }
 
@@ -397,21 +369,13 @@ impl CascadedMssc {
 
 impl ControlLaw for CascadedMssc {
     fn n_states(&self) -> usize {
-        let washout = if self.config.swing_washout > 0.0 {
-            WASHOUT_STATES
-        } else {
-            0
-        };
-        self.washout_offset() + washout
+        adaptation::n_states(self.config.adaptive.as_ref()) + self.swing.n_states()
     }
 
     fn state_name(&self, i: usize) -> String {
-        let washout = self.washout_offset();
-        if i >= washout {
-            format!("swing_washout[{}]", ["x", "y"][i - washout])
-        } else {
-            adaptation::state_name(i)
-        }
+        self.swing
+            .state_name(i)
+            .unwrap_or_else(|| adaptation::state_name(i))
     }
 
     fn declare_log(&mut self, log: &mut Log) {
@@ -440,15 +404,7 @@ impl ControlLaw for CascadedMssc {
                 )
                 .labels(xyz),
             ),
-            swing_feedback: log.declare(
-                FieldSpec::new(
-                    "swing_feedback",
-                    &[2],
-                    "m/s",
-                    "swing feedback added to the velocity virtual control of x and y",
-                )
-                .labels(["x", "y"]),
-            ),
+            swing_feedback: SwingFeedback::declare_log(log),
         };
     }
 
@@ -492,22 +448,19 @@ impl ControlLaw for CascadedMssc {
         if self.config.adaptive.is_some() {
             let cascade = self.cascade(input.t, input.x, input.rates, input.states, false);
             self.adaptation_rates(&cascade.chains, input.states, out);
-            self.washout_rates(cascade.swing_input, input.states, out);
-        } else if self.config.swing_washout > 0.0 {
+            self.swing
+                .washout_rates(cascade.swing_input, input.states, out);
+        } else if self.swing.has_washout() {
             let reference = self.reference.sample(input.t);
-            let swing_input = swing::input(
-                &input.rates.cable,
-                &reference,
-                self.cable_length,
-                self.gravity,
-            );
-            self.washout_rates(swing_input, input.states, out);
+            let swing_input = self.swing.input(&input.rates.cable, &reference);
+            self.swing.washout_rates(swing_input, input.states, out);
         }
     }
 
     fn state_derivative_at_sample(&self, input: &StageInput<'_>, out: &mut [f64]) {
         self.adaptation_rates(&self.last.chains, input.states, out);
-        self.washout_rates(self.last.swing_input, input.states, out);
+        self.swing
+            .washout_rates(self.last.swing_input, input.states, out);
     }
 
     fn uses_tilt_trig(&self) -> bool {

@@ -17,6 +17,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::baseline::{baseline_limits, servo_gain, AttitudeInput, BaselineCore, OuterLoop};
 use super::law::{ControlLaw, SampleInput};
+use super::swing::SwingFeedback;
 use crate::config::{Config, Field, Range, Visitor};
 use crate::error::Result;
 use crate::log::Log;
@@ -142,9 +143,13 @@ impl Geometric {
             velocity_gain: config.k_v,
             v_max: config.v_max,
             a_max: config.a_max,
-            swing_gain: config.swing_gain,
-            cable_length: plant.params.payload.length,
-            gravity: plant.params.gravity,
+            swing: SwingFeedback::new(
+                config.swing_gain,
+                plant.params.payload.length,
+                plant.params.gravity,
+                0.0,
+                0,
+            ),
         };
         Ok(Geometric {
             core: BaselineCore::new("geometric", outer, config.servo_gain, reference, plant)?,

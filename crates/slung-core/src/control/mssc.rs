@@ -9,11 +9,11 @@ use super::allocation::{Allocator, InputMatrix};
 use super::chain::{evaluate_chains, ChainGains, ChainInput, ChainOutput, ChainPowers};
 use super::law::{ControlLaw, SampleInput, StageInput};
 use super::setpoint::Tracked;
-use super::signals::{ChainChannels, CHANNEL_NAMES};
-use super::swing::{self, WASHOUT_STATES};
+use super::signals::ChainChannels;
+use super::swing::SwingFeedback;
 use super::{MassModel, MsscConfig};
 use crate::error::{Result, SlungError};
-use crate::log::{Channel, FieldSpec, Log};
+use crate::log::{Channel, Log};
 use crate::math::log_so3;
 use crate::plant::{Plant, Rates, ACT, POS, RATE, VEL};
 use crate::reference::{Reference, ReferenceSample};
@@ -66,8 +66,7 @@ pub struct Mssc {
     inertia: Vector3<f64>,
     vehicle_mass: f64,
     total_mass: f64,
-    cable_length: f64,
-    gravity: f64,
+    swing: SwingFeedback,
     /// Control period of the latest sample [s] (0 before the first): bounds the approach
     /// of the adaptive gains to their caps (see `state_derivative`).
     hold: f64,
@@ -143,8 +142,13 @@ impl Mssc {
             inertia: plant.inertia(),
             vehicle_mass: plant.params.vehicle.mass,
             total_mass: plant.total_mass(),
-            cable_length: plant.params.payload.length,
-            gravity: plant.params.gravity,
+            swing: SwingFeedback::new(
+                config.swing_gain,
+                plant.params.payload.length,
+                plant.params.gravity,
+                config.swing_washout,
+                adaptation::n_states(config.adaptive.as_ref()),
+            ),
             hold: 0.0,
             channels: MsscChannels::default(),
             config,
@@ -154,35 +158,14 @@ impl Mssc {
     /// Number of controller states integrated with the plant: the adaptive gains, then
     /// the swing feedback's washout states.
     pub fn n_states(&self) -> usize {
-        self.washout_offset()
-            + if self.has_washout() {
-                WASHOUT_STATES
-            } else {
-                0
-            }
-    }
-
-    /// Where the washout states start (after the adaptive gains, if any).
-    fn washout_offset(&self) -> usize {
-        if self.config.adaptive.is_some() {
-            ADAPTIVE_STATES
-        } else {
-            0
-        }
-    }
-
-    fn has_washout(&self) -> bool {
-        self.config.swing_washout > 0.0
+        adaptation::n_states(self.config.adaptive.as_ref()) + self.swing.n_states()
     }
 
     /// Names of the controller states, for error messages.
     pub fn state_name(&self, i: usize) -> String {
-        let washout = self.washout_offset();
-        if i >= washout {
-            format!("swing_washout[{}]", CHANNEL_NAMES[i - washout])
-        } else {
-            adaptation::state_name(i)
-        }
+        self.swing
+            .state_name(i)
+            .unwrap_or_else(|| adaptation::state_name(i))
     }
 
     /// The six chains at state x (errors of docs/spec.md §5 with the reference's
@@ -196,22 +179,8 @@ impl Mssc {
         states: &[f64],
     ) -> [ChainOutput; CHANNELS] {
         let reference = self.reference.sample(t);
-        let swing = self.swing_input(rates, &reference);
+        let swing = self.swing.input(&rates.cable, &reference);
         self.chains_with(&reference, swing, x, rates, states, true)
-    }
-
-    /// The swing feedback's input (`swing::input`).
-    #[inline]
-    fn swing_input(&self, rates: &Rates, reference: &ReferenceSample) -> [f64; 2] {
-        swing::input(&rates.cable, reference, self.cable_length, self.gravity)
-    }
-
-    /// The swing feedback added to z2d of x and y [m/s] (`swing::feedback`).
-    #[inline]
-    fn swing_feedback(&self, input: [f64; 2], states: &[f64]) -> [f64; 2] {
-        let w = self.washout_offset();
-        let washout = self.has_washout().then(|| &states[w..w + WASHOUT_STATES]);
-        swing::feedback(input, washout, self.config.swing_gain * self.cable_length)
     }
 
     /// The reference's body rate and its derivative in the body frame: the heading's
@@ -251,7 +220,7 @@ impl Mssc {
         let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
         let (spin, spin_rate) = Self::reference_spin(reference, rates, &omega);
         // Swing feedback (docs/spec.md §5): the vehicle moves toward the payload's horizontal offset.
-        let offset = self.swing_feedback(swing, states);
+        let offset = self.swing.feedback(swing, states);
         let adaptive = self.config.adaptive.as_ref();
         let inputs: [ChainInput; CHANNELS] = std::array::from_fn(|c| {
             let (z, z2d_offset) = if c < 3 {
@@ -305,30 +274,16 @@ impl Mssc {
         states: &[f64],
         out: &mut [f64],
     ) {
-        if self.config.adaptive.is_none() && !self.has_washout() {
+        if self.config.adaptive.is_none() && !self.swing.has_washout() {
             return;
         }
         let reference = self.reference.sample(t);
-        let swing = self.swing_input(rates, &reference);
+        let swing = self.swing.input(&rates.cable, &reference);
         if self.config.adaptive.is_some() {
             let chains = self.chains_with(&reference, swing, x, rates, states, false);
             self.adaptation_rates(&chains, states, out);
         }
-        self.washout_rates(swing, states, out);
-    }
-
-    /// The washout states' derivatives (`swing::washout_rates`).
-    fn washout_rates(&self, input: [f64; 2], states: &[f64], out: &mut [f64]) {
-        if self.has_washout() {
-            let w = self.washout_offset();
-            let range = w..w + WASHOUT_STATES;
-            swing::washout_rates(
-                input,
-                &states[range.clone()],
-                self.config.swing_washout,
-                &mut out[range],
-            );
-        }
+        self.swing.washout_rates(swing, states, out);
     }
 
     /// `state_derivative` from the chains at that state, when they are known already (the
@@ -385,7 +340,7 @@ impl Mssc {
         }
         self.hold = hold;
         let reference = self.reference.sample(t);
-        let swing = self.swing_input(rates, &reference);
+        let swing = self.swing.input(&rates.cable, &reference);
         let chains = self.chains_with(&reference, swing, x, rates, states, true);
 
         let omega = Vector3::new(x[RATE], x[RATE + 1], x[RATE + 2]);
@@ -443,7 +398,7 @@ impl Mssc {
         self.last.chains = chains;
         self.last.drift = drift;
         self.last.swing_input = swing;
-        self.last.swing_feedback = self.swing_feedback(swing, states);
+        self.last.swing_feedback = self.swing.feedback(swing, states);
         &self.last
     }
 
@@ -466,15 +421,7 @@ impl ControlLaw for Mssc {
         let n_rotors = self.actuators.len() / 3;
         self.channels = MsscChannels {
             chains: ChainChannels::declare(log, n_rotors, "sliding variables s_1..s_3 per channel"),
-            swing_feedback: log.declare(
-                FieldSpec::new(
-                    "swing_feedback",
-                    &[2],
-                    "m/s",
-                    "swing feedback added to the velocity virtual control of x and y",
-                )
-                .labels(["x", "y"]),
-            ),
+            swing_feedback: SwingFeedback::declare_log(log),
         };
     }
 
@@ -515,7 +462,8 @@ impl ControlLaw for Mssc {
 
     fn state_derivative_at_sample(&self, input: &StageInput<'_>, out: &mut [f64]) {
         self.adaptation_rates(&self.last.chains, input.states, out);
-        self.washout_rates(self.last.swing_input, input.states, out);
+        self.swing
+            .washout_rates(self.last.swing_input, input.states, out);
     }
 
     fn uses_tilt_trig(&self) -> bool {

@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 
 use super::baseline::{baseline_limits, servo_gain, AttitudeInput, BaselineCore, OuterLoop};
 use super::law::{ControlLaw, SampleInput, StageInput};
+use super::swing::SwingFeedback;
 use crate::config::{Config, Field, Range, Visitor};
 use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
@@ -143,9 +144,13 @@ impl Pid {
             velocity_gain: config.k_v,
             v_max: config.v_max,
             a_max: config.a_max,
-            swing_gain: config.swing_gain,
-            cable_length: plant.params.payload.length,
-            gravity: plant.params.gravity,
+            swing: SwingFeedback::new(
+                config.swing_gain,
+                plant.params.payload.length,
+                plant.params.gravity,
+                0.0,
+                0,
+            ),
         };
         Ok(Pid {
             core: BaselineCore::new("pid", outer, config.servo_gain, reference, plant)?,
