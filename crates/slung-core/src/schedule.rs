@@ -3,7 +3,7 @@
 
 use crate::config::{Config, Field, Len, Path, Range, Visitor};
 use crate::error::Result;
-use crate::reference::check_increasing;
+use crate::reference::{check_increasing, check_one_per_time};
 
 /// A piecewise-constant signal: `values[i]` holds from `times[i]` until `times[i + 1]`;
 /// before `times[0]` the signal is zero.
@@ -54,13 +54,7 @@ fn visit_table<V: Visitor>(
 /// Times strictly increasing, one row per time.
 fn check_rows(path: &Path, times: &[f64], values: &[Vec<f64>]) -> Result<()> {
     check_increasing(&path.key("times"), times)?;
-    if values.len() != times.len() {
-        return Err(path.key("values").error(
-            format!("{} rows", values.len()),
-            format!("one row per time ({} rows)", times.len()),
-        ));
-    }
-    Ok(())
+    check_one_per_time(path, "values", values.len(), times.len())
 }
 
 /// Refuses rows whose width is not `width` (`what` says what a row holds).

@@ -89,6 +89,17 @@ pub(crate) fn check_increasing(path: &Path, times: &[f64]) -> Result<()> {
     }
 }
 
+/// Refuses `key`'s `rows` rows (under `path`) unless there is one per time (`times`).
+pub(crate) fn check_one_per_time(path: &Path, key: &str, rows: usize, times: usize) -> Result<()> {
+    if rows == times {
+        return Ok(());
+    }
+    Err(path.key(key).error(
+        format!("{rows} rows"),
+        format!("one row per time ({times} rows)"),
+    ))
+}
+
 /// What the controller tracks, by kind (the `[reference]` block).
 #[derive(Debug, Clone, PartialEq)]
 pub enum ReferenceSpec {

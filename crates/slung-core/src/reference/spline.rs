@@ -15,7 +15,7 @@
 use nalgebra::{DMatrix, Vector3};
 
 use super::shaping::ShaperConfig;
-use super::{check_increasing, Reference, ReferenceSample};
+use super::{check_increasing, check_one_per_time, Reference, ReferenceSample};
 use crate::config::{Config, Field, Len, Path, Range, Visitor};
 use crate::error::Result;
 use crate::math::rotation_from_euler;
@@ -81,17 +81,10 @@ impl Config for PolynomialPath {
                 .error("[]", "a non-empty list of numbers [s]"));
         }
         check_increasing(&path.key("times"), &self.times)?;
-        let rows = |key: &str, n: usize| {
-            path.key(key).error(
-                format!("{n} rows"),
-                format!("one row per time ({} rows)", self.times.len()),
-            )
-        };
-        if self.positions.len() != self.times.len() {
-            return Err(rows("positions", self.positions.len()));
-        }
-        if !self.yaws.is_empty() && self.yaws.len() != self.times.len() {
-            return Err(rows("yaws", self.yaws.len()));
+        let n = self.times.len();
+        check_one_per_time(path, "positions", self.positions.len(), n)?;
+        if !self.yaws.is_empty() {
+            check_one_per_time(path, "yaws", self.yaws.len(), n)?;
         }
         Ok(())
     }

@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{check_increasing, Reference, ReferenceSample};
+use super::{check_increasing, check_one_per_time, Reference, ReferenceSample};
 use crate::config::{Config, Field, Len, Path, Range, Visitor};
 use crate::error::Result;
 use crate::math::rotation_from_euler;
@@ -53,17 +53,10 @@ impl Config for Waypoints {
 
     fn check(&self, path: &Path) -> Result<()> {
         check_increasing(&path.key("times"), &self.times)?;
-        let rows = |key: &str, n: usize| {
-            path.key(key).error(
-                format!("{n} rows"),
-                format!("one row per time ({} rows)", self.times.len()),
-            )
-        };
-        if self.positions.len() != self.times.len() {
-            return Err(rows("positions", self.positions.len()));
-        }
-        if !self.attitudes.is_empty() && self.attitudes.len() != self.times.len() {
-            return Err(rows("attitudes", self.attitudes.len()));
+        let n = self.times.len();
+        check_one_per_time(path, "positions", self.positions.len(), n)?;
+        if !self.attitudes.is_empty() {
+            check_one_per_time(path, "attitudes", self.attitudes.len(), n)?;
         }
         Ok(())
     }
