@@ -1,34 +1,25 @@
 //! Choosing the log's channels (`settings.channels`): only the named fields are recorded,
 //! a field left out costs no memory, and the run itself is unchanged.
 
+mod common;
+
+use common::paper_step;
 use slung_core::control::{AdaptiveConfig, MsscConfig};
-use slung_core::reference::{ReferenceSpec, Waypoints};
-use slung_core::run_config::InitialState;
 use slung_core::{ControllerSpec, RunConfig, SimSettings, Simulation, SlungError};
 
 fn closed_loop(channels: Option<&[&str]>) -> RunConfig {
-    RunConfig {
-        settings: SimSettings {
+    paper_step(
+        ControllerSpec::Mssc(MsscConfig {
+            adaptive: Some(AdaptiveConfig::default()),
+            ..MsscConfig::default()
+        }),
+        SimSettings {
             duration: 1.0,
             log_every: 3,
             channels: channels.map(|c| c.iter().map(|s| s.to_string()).collect()),
             ..SimSettings::default()
         },
-        initial: InitialState {
-            euler: [0.3, 0.4, 0.5],
-            ..InitialState::default()
-        },
-        reference: Some(ReferenceSpec::Waypoints(Waypoints {
-            times: vec![0.0],
-            positions: vec![[3.0, 2.0, 1.0]],
-            attitudes: vec![],
-        })),
-        controller: ControllerSpec::Mssc(MsscConfig {
-            adaptive: Some(AdaptiveConfig::default()),
-            ..MsscConfig::default()
-        }),
-        ..RunConfig::default()
-    }
+    )
 }
 
 #[test]

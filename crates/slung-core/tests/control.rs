@@ -24,23 +24,12 @@ use slung_core::{ControllerSpec, InitialState, SimSettings};
 // ---------------------------------------------------------------------------------------
 // helpers
 
-/// The paper's scenario 1: from rest at the origin with attitude (0.3, 0.4, 0.5) rad to
-/// (3, 2, 1) m, level attitude reference, 20 s at the specification's default 1 ms / 1 kHz.
-const TARGET: [f64; 3] = [3.0, 2.0, 1.0];
+const TARGET: [f64; 3] = common::STEP_TARGET;
 
+/// The paper's scenario 1 (`common::paper_step`) at the specification's default 1 ms /
+/// 1 kHz for 20 s.
 fn paper_step(config: MsscConfig) -> RunConfig {
-    RunConfig {
-        plant: PlantParams::default(),
-        settings: SimSettings::default(),
-        initial: InitialState {
-            euler: [0.3, 0.4, 0.5],
-            ..InitialState::default()
-        },
-        disturbance: Default::default(),
-        wind: Default::default(),
-        reference: Some(ReferenceSpec::Waypoints(hold_at(TARGET))),
-        controller: ControllerSpec::Mssc(config),
-    }
+    common::paper_step(ControllerSpec::Mssc(config), SimSettings::default())
 }
 
 fn hold_at(p: [f64; 3]) -> Waypoints {

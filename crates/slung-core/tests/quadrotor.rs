@@ -481,21 +481,7 @@ fn every_controller_holds_a_hover_exactly() {
 fn quad_step(spec: ControllerSpec) -> RunConfig {
     RunConfig {
         plant: plant_params(false),
-        settings: SimSettings {
-            duration: 20.0,
-            ..SimSettings::default()
-        },
-        initial: InitialState {
-            euler: [0.3, 0.4, 0.5],
-            ..InitialState::default()
-        },
-        reference: Some(ReferenceSpec::Waypoints(Waypoints {
-            times: vec![0.0],
-            positions: vec![[3.0, 2.0, 1.0]],
-            attitudes: vec![],
-        })),
-        controller: spec,
-        ..RunConfig::default()
+        ..common::paper_step(spec, SimSettings::default())
     }
 }
 

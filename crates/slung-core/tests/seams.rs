@@ -107,28 +107,18 @@ fn a_law_plugged_in_through_the_trait_runs_without_touching_the_loop() {
 }
 
 fn adaptive_step(duration: f64) -> RunConfig {
-    RunConfig {
-        settings: SimSettings {
+    common::paper_step(
+        ControllerSpec::Mssc(MsscConfig {
+            adaptive: Some(AdaptiveConfig::default()),
+            ..MsscConfig::default()
+        }),
+        SimSettings {
             duration,
             control_period: 5e-3,
             log_every: 7,
             ..SimSettings::default()
         },
-        initial: InitialState {
-            euler: [0.3, 0.4, 0.5],
-            ..InitialState::default()
-        },
-        reference: Some(ReferenceSpec::Waypoints(Waypoints {
-            times: vec![0.0],
-            positions: vec![[3.0, 2.0, 1.0]],
-            attitudes: vec![],
-        })),
-        controller: ControllerSpec::Mssc(MsscConfig {
-            adaptive: Some(AdaptiveConfig::default()),
-            ..MsscConfig::default()
-        }),
-        ..RunConfig::default()
-    }
+    )
 }
 
 #[test]

@@ -1,10 +1,34 @@
-//! Helpers shared by the integration tests: reading a run's log back.
+//! Helpers shared by the integration tests: the paper's step, reading a run's log back.
 #![allow(dead_code)] // each test crate uses its own subset
 
 use slung_core::math::quat_from_euler;
 use slung_core::plant::{ACT, POS, QUAT, RATE, SWING, SWING_RATE, VEL};
+use slung_core::reference::{ReferenceSpec, Waypoints};
 use slung_core::sim::Outcome;
-use slung_core::Plant;
+use slung_core::{ControllerSpec, InitialState, Plant, RunConfig, SimSettings};
+
+/// The paper's step target (3, 2, 1) m.
+pub const STEP_TARGET: [f64; 3] = [3.0, 2.0, 1.0];
+
+/// The paper's scenario 1 flown by `controller` with `settings`: from rest at the origin
+/// with attitude (0.3, 0.4, 0.5) rad to [`STEP_TARGET`], level attitude reference, the
+/// default plant.
+pub fn paper_step(controller: ControllerSpec, settings: SimSettings) -> RunConfig {
+    RunConfig {
+        settings,
+        initial: InitialState {
+            euler: [0.3, 0.4, 0.5],
+            ..InitialState::default()
+        },
+        reference: Some(ReferenceSpec::Waypoints(Waypoints {
+            times: vec![0.0],
+            positions: vec![STEP_TARGET],
+            attitudes: vec![],
+        })),
+        controller,
+        ..RunConfig::default()
+    }
+}
 
 /// Column `i` of the logged field `name`.
 pub fn column(out: &Outcome, name: &str, i: usize) -> Vec<f64> {
