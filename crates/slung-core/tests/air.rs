@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{column, max_abs_diff, row, state_at};
+use common::{column, fly, max_abs_diff, row, state_at};
 use nalgebra::Vector3;
 use slung_core::cable::REACH_MARGIN;
 use slung_core::control::OpenLoopConfig;
@@ -16,7 +16,7 @@ use slung_core::schedule::{LinearSchedule, Schedule};
 use slung_core::sim::Outcome;
 use slung_core::{
     CableModel, ControllerSpec, Disturbance, InitialState, Plant, PlantParams, RunConfig,
-    SimSettings, Simulation,
+    SimSettings,
 };
 
 fn settings(dt: f64, duration: f64) -> SimSettings {
@@ -36,7 +36,7 @@ fn run(
     initial: InitialState,
     wind: LinearSchedule,
 ) -> (Plant, Outcome) {
-    let sim = Simulation::new(RunConfig {
+    fly(RunConfig {
         plant,
         settings,
         initial,
@@ -46,9 +46,6 @@ fn run(
         }),
         ..RunConfig::default()
     })
-    .expect("valid configuration");
-    let plant = sim.plant().clone();
-    (plant, sim.run().expect("the log fits in memory"))
 }
 
 /// No drag, no hinge damping, a cable that can go slack.

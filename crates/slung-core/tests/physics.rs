@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{column, max_abs_diff, row, state_at};
+use common::{column, fly, max_abs_diff, row, state_at};
 use nalgebra::Vector3;
 use slung_core::control::OpenLoopConfig;
 use slung_core::math::rotation_from_euler;
@@ -19,7 +19,7 @@ use slung_core::schedule::Schedule;
 use slung_core::sim::Outcome;
 use slung_core::{
     ControllerSpec, Disturbance, InitialState, Plant, PlantParams, RunConfig, SimSettings,
-    Simulation, SlungError,
+    SlungError,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -64,7 +64,7 @@ fn run_with(
     controller: ControllerSpec,
     disturbance: DisturbanceSchedules,
 ) -> (Plant, Outcome) {
-    let sim = Simulation::new(RunConfig {
+    fly(RunConfig {
         plant,
         settings,
         initial,
@@ -72,9 +72,6 @@ fn run_with(
         controller,
         ..RunConfig::default()
     })
-    .expect("valid configuration");
-    let plant = sim.plant().clone();
-    (plant, sim.run().expect("the log fits in memory"))
 }
 
 fn assert_completed(out: &Outcome) {

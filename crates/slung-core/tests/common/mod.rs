@@ -5,7 +5,7 @@ use slung_core::math::quat_from_euler;
 use slung_core::plant::{ACT, POS, QUAT, RATE, SWING, SWING_RATE, VEL};
 use slung_core::reference::{ReferenceSpec, Waypoints};
 use slung_core::sim::Outcome;
-use slung_core::{ControllerSpec, InitialState, Plant, RunConfig, SimSettings};
+use slung_core::{ControllerSpec, InitialState, Plant, RunConfig, SimSettings, Simulation};
 
 /// The paper's step target (3, 2, 1) m.
 pub const STEP_TARGET: [f64; 3] = [3.0, 2.0, 1.0];
@@ -28,6 +28,13 @@ pub fn paper_step(controller: ControllerSpec, settings: SimSettings) -> RunConfi
         controller,
         ..RunConfig::default()
     }
+}
+
+/// Runs `config` to its end, with the plant it built (for energies and states).
+pub fn fly(config: RunConfig) -> (Plant, Outcome) {
+    let sim = Simulation::new(config).expect("valid configuration");
+    let plant = sim.plant().clone();
+    (plant, sim.run().expect("the log fits in memory"))
 }
 
 /// Column `i` of the logged field `name`.
