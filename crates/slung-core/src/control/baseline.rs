@@ -61,6 +61,31 @@ fn side(value: f64, limit: f64) -> f64 {
 }
 
 impl OuterLoop {
+    /// The loop of the given gains [1/s] and limits for `plant`, with the FT-MSSC's swing
+    /// feedback of gain `swing_gain` [1/s] (no washout).
+    pub fn new(
+        position_gain: f64,
+        velocity_gain: f64,
+        v_max: f64,
+        a_max: f64,
+        swing_gain: f64,
+        plant: &Plant,
+    ) -> Self {
+        OuterLoop {
+            position_gain,
+            velocity_gain,
+            v_max,
+            a_max,
+            swing: SwingFeedback::new(
+                swing_gain,
+                plant.params.payload.length,
+                plant.params.gravity,
+                0.0,
+                0,
+            ),
+        }
+    }
+
     /// The commands at vehicle position `p` and velocity `v` with unit cable direction
     /// `cable`; `integral` [m/s^2] is added to the feedback acceleration before its limit
     /// (the PID's integral term; zero for none).

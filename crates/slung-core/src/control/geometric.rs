@@ -17,7 +17,6 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::baseline::{baseline_limits, servo_gain, AttitudeInput, BaselineCore, OuterLoop};
 use super::law::{ControlLaw, SampleInput};
-use super::swing::SwingFeedback;
 use crate::config::{Config, Field, Range, Visitor};
 use crate::error::Result;
 use crate::log::Log;
@@ -138,19 +137,14 @@ impl Geometric {
             &mut config.clone(),
             &crate::config::Path::root().key("controller"),
         )?;
-        let outer = OuterLoop {
-            position_gain: config.k_x / config.k_v,
-            velocity_gain: config.k_v,
-            v_max: config.v_max,
-            a_max: config.a_max,
-            swing: SwingFeedback::new(
-                config.swing_gain,
-                plant.params.payload.length,
-                plant.params.gravity,
-                0.0,
-                0,
-            ),
-        };
+        let outer = OuterLoop::new(
+            config.k_x / config.k_v,
+            config.k_v,
+            config.v_max,
+            config.a_max,
+            config.swing_gain,
+            plant,
+        );
         Ok(Geometric {
             core: BaselineCore::new("geometric", outer, config.servo_gain, reference, plant)?,
             config,

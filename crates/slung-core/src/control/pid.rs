@@ -11,7 +11,6 @@ use nalgebra::Vector3;
 
 use super::baseline::{baseline_limits, servo_gain, AttitudeInput, BaselineCore, OuterLoop};
 use super::law::{ControlLaw, SampleInput, StageInput};
-use super::swing::SwingFeedback;
 use crate::config::{Config, Field, Range, Visitor};
 use crate::error::Result;
 use crate::log::{Channel, FieldSpec, Log};
@@ -139,19 +138,14 @@ impl Pid {
             &mut config.clone(),
             &crate::config::Path::root().key("controller"),
         )?;
-        let outer = OuterLoop {
-            position_gain: config.k_p,
-            velocity_gain: config.k_v,
-            v_max: config.v_max,
-            a_max: config.a_max,
-            swing: SwingFeedback::new(
-                config.swing_gain,
-                plant.params.payload.length,
-                plant.params.gravity,
-                0.0,
-                0,
-            ),
-        };
+        let outer = OuterLoop::new(
+            config.k_p,
+            config.k_v,
+            config.v_max,
+            config.a_max,
+            config.swing_gain,
+            plant,
+        );
         Ok(Pid {
             core: BaselineCore::new("pid", outer, config.servo_gain, reference, plant)?,
             integral: Channel::default(),
