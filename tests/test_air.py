@@ -223,12 +223,9 @@ def test_dryden_variance_and_autocorrelation_over_many_seeds():
 # --------------------------------------------------------------------------- steady wind
 
 
-def test_holding_in_a_steady_wind_the_payload_hangs_at_the_drag_angle():
-    """The bar: robust controller, swing_gain = 0, holding (0, 0, 1) in 8 m/s along x with
-    drag_area = 0.05: from 15 s on within 5 cm of the hold point, the payload at
-    atan(F_d / (m g)) from vertical within 3 %."""
-    plant = slung.Plant(payload=slung.Payload(drag_area=0.05))
-    control = slung.Controller.preset("robust").with_(swing_gain=0.0)
+def _hold_in_steady_wind(plant, control):
+    """20 s holding (0, 0, 1) m in 8 m/s along x: the result, the samples from 15 s on and
+    the largest distance from the hold point over them [m]."""
     result = slung.simulate(
         plant,
         control,
@@ -238,7 +235,16 @@ def test_holding_in_a_steady_wind_the_payload_hangs_at_the_drag_angle():
     )
     assert result.status == "ok"
     late = result.t >= 15.0
-    error = np.linalg.norm(result.position[late] - [0.0, 0.0, 1.0], axis=1).max()
+    return result, late, np.linalg.norm(result.position[late] - [0.0, 0.0, 1.0], axis=1).max()
+
+
+def test_holding_in_a_steady_wind_the_payload_hangs_at_the_drag_angle():
+    """The bar: robust controller, swing_gain = 0, holding (0, 0, 1) in 8 m/s along x with
+    drag_area = 0.05: from 15 s on within 5 cm of the hold point, the payload at
+    atan(F_d / (m g)) from vertical within 3 %."""
+    plant = slung.Plant(payload=slung.Payload(drag_area=0.05))
+    control = slung.Controller.preset("robust").with_(swing_gain=0.0)
+    result, late, error = _hold_in_steady_wind(plant, control)
     cable = result.payload_position[late] - result.position[late]
     angle = np.arccos(-cable[:, 2] / np.linalg.norm(cable, axis=1))
     drag = 0.5 * plant.air_density * plant.payload.drag_area * 8.0**2
@@ -264,16 +270,7 @@ def test_a_washout_keeps_the_swing_feedback_from_moving_the_vehicle_off_its_poin
     quadrotor (the cascade; its washout states after the adaptive ones)."""
     plant = slung.Plant(vehicle=slung.Vehicle(tilt=tilt), payload=slung.Payload(drag_area=0.05))
     control = slung.Controller.preset(law).with_(swing_gain=2.0, swing_washout=washout)
-    result = slung.simulate(
-        plant,
-        control,
-        reference=(0.0, 0.0, 1.0),
-        settings=slung.Settings(duration=20.0),
-        wind=slung.Wind.constant((8.0, 0.0, 0.0)),
-    )
-    assert result.status == "ok"
-    late = result.t >= 15.0
-    error = np.linalg.norm(result.position[late] - [0.0, 0.0, 1.0], axis=1).max()
+    _, _, error = _hold_in_steady_wind(plant, control)
     if washout:
         assert error < 0.05
     else:
